@@ -1,0 +1,25 @@
+//! Readers for the files LIGGGHTS writes: `dump custom` of atoms and `dump local` of
+//! `compute pair/gran/local` and `compute wall/gran/local`.
+//!
+//! Architecture invariant: this crate knows the LIGGGHTS text formats and nothing else — no
+//! scene, no physics, no graphs. Frames are streamed ([`FrameReader`] yields one raw frame at a
+//! time, gzip read transparently) and parsed independently ([`parse_atoms`], [`parse_pairs`],
+//! [`parse_walls`]) so that callers can parse frames in parallel. Only the columns a caller asks
+//! for are converted to numbers.
+
+mod error;
+mod header;
+mod layout;
+mod number;
+mod parse;
+mod reader;
+mod series;
+
+pub use error::DumpError;
+pub use header::{BoxBounds, DumpKind, Header};
+pub use layout::{LocalLayout, LocalSource, DEFAULT_PAIR_KEYWORDS, DEFAULT_WALL_KEYWORDS};
+pub use parse::{
+    parse_atoms, parse_pairs, parse_walls, AtomColumns, AtomFrame, IdIndex, PairFrame, WallFrame,
+};
+pub use reader::{FrameReader, RawFrame};
+pub use series::{sniff_header, sniff_kind, DumpSeries};

@@ -1,0 +1,428 @@
+//! Parsing one raw frame into columns: atoms, pair contacts, wall contacts.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use crate::header::{parse_header, BoxBounds, DumpKind, Header};
+use crate::layout::{LocalLayout, LocalSource};
+use crate::number::{parse_f64, parse_id, split_row};
+use crate::{DumpError, RawFrame};
+
+/// Where the `id type x y z radius` columns are in a `dump custom` row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AtomColumns {
+    /// Total columns.
+    pub width: usize,
+    /// `id`.
+    pub id: usize,
+    /// `type`.
+    pub kind: usize,
+    /// `x y z` (or `xu yu zu`).
+    pub pos: [usize; 3],
+    /// `radius`, or `diameter` when `is_diameter`.
+    pub radius: usize,
+    /// The size column is a diameter.
+    pub is_diameter: bool,
+}
+
+impl AtomColumns {
+    /// Finds the columns rca needs among the names of `ITEM: ATOMS`.
+    pub fn find(columns: &[String]) -> Result<Self, String> {
+        let at = |names: &[&str]| columns.iter().position(|c| names.contains(&c.as_str()));
+        let need = |names: &[&str]| {
+            at(names).ok_or_else(|| {
+                format!(
+                    "the dump has no `{}` column (columns: {}); rca needs id, type, x, y, z and radius",
+                    names[0],
+                    columns.join(" ")
+                )
+            })
+        };
+        let id = need(&["id"])?;
+        let kind = need(&["type"])?;
+        let pos = [need(&["x", "xu"])?, need(&["y", "yu"])?, need(&["z", "zu"])?];
+        let (radius, is_diameter) = match (at(&["radius"]), at(&["diameter"])) {
+            (Some(r), _) => (r, false),
+            (None, Some(d)) => (d, true),
+            (None, None) => return Err(need(&["radius"]).unwrap_err()),
+        };
+        Ok(AtomColumns { width: columns.len(), id, kind, pos, radius, is_diameter })
+    }
+}
+
+/// Maps particle ids to row indices.
+#[derive(Clone, Debug)]
+pub enum IdIndex {
+    /// Ids are dense enough for a table: `slots[id − offset]` is the index or `u32::MAX`.
+    Dense {
+        /// Smallest id.
+        offset: u64,
+        /// Row index per id.
+        slots: Vec<u32>,
+    },
+    /// Sparse ids.
+    Sparse(HashMap<u64, u32>),
+}
+
+impl IdIndex {
+    /// Builds the index; `Err((id, first_row, second_row))` on a duplicate id.
+    pub fn build(ids: &[u64]) -> Result<Self, (u64, usize, usize)> {
+        let (Some(&min), Some(&max)) = (ids.iter().min(), ids.iter().max()) else {
+            return Ok(IdIndex::Dense { offset: 0, slots: Vec::new() });
+        };
+        let span = max - min + 1;
+        if span <= 4 * ids.len() as u64 + 1024 {
+            let mut slots = vec![u32::MAX; span as usize];
+            for (row, &id) in ids.iter().enumerate() {
+                let s = &mut slots[(id - min) as usize];
+                if *s != u32::MAX {
+                    return Err((id, *s as usize, row));
+                }
+                *s = row as u32;
+            }
+            Ok(IdIndex::Dense { offset: min, slots })
+        } else {
+            let mut map = HashMap::with_capacity(ids.len());
+            for (row, &id) in ids.iter().enumerate() {
+                if let Some(prev) = map.insert(id, row as u32) {
+                    return Err((id, prev as usize, row));
+                }
+            }
+            Ok(IdIndex::Sparse(map))
+        }
+    }
+
+    /// Row index of `id`.
+    #[inline]
+    pub fn get(&self, id: u64) -> Option<usize> {
+        match self {
+            IdIndex::Dense { offset, slots } => {
+                let k = id.checked_sub(*offset)?;
+                let s = *slots.get(usize::try_from(k).ok()?)?;
+                (s != u32::MAX).then_some(s as usize)
+            }
+            IdIndex::Sparse(map) => map.get(&id).map(|&s| s as usize),
+        }
+    }
+}
+
+/// Particles of one `dump custom` frame (only the columns rca uses).
+#[derive(Clone, Debug)]
+pub struct AtomFrame {
+    /// File it came from.
+    pub path: Arc<PathBuf>,
+    /// Line of the first data row (row `k` is on line `data_line + k`).
+    pub data_line: usize,
+    /// DEM step.
+    pub timestep: u64,
+    /// Simulation box.
+    pub box_bounds: BoxBounds,
+    /// Particle ids.
+    pub ids: Vec<u64>,
+    /// Atom types.
+    pub types: Vec<u32>,
+    /// Centres in m.
+    pub pos: Vec<[f64; 3]>,
+    /// Radii in m.
+    pub radius: Vec<f64>,
+    /// id → row.
+    pub index: IdIndex,
+}
+
+/// Contacts of one `compute pair/gran/local` frame.
+#[derive(Clone, Debug)]
+pub struct PairFrame {
+    /// File it came from.
+    pub path: Arc<PathBuf>,
+    /// Line of the first data row.
+    pub data_line: usize,
+    /// DEM step.
+    pub timestep: u64,
+    /// First particle of each contact.
+    pub id_i: Vec<u64>,
+    /// Second particle.
+    pub id_j: Vec<u64>,
+    /// Overlap `r_i + r_j − |x_i − x_j|` in m, when the deck asked for `delta`.
+    pub delta: Option<Vec<f64>>,
+}
+
+/// Contacts of one `compute wall/gran/local` frame.
+#[derive(Clone, Debug)]
+pub struct WallFrame {
+    /// File it came from.
+    pub path: Arc<PathBuf>,
+    /// Line of the first data row.
+    pub data_line: usize,
+    /// DEM step.
+    pub timestep: u64,
+    /// 0-based mesh index in the mesh fix wall/gran.
+    pub mesh: Vec<u32>,
+    /// Particle id.
+    pub particle: Vec<u64>,
+    /// Overlap `r − d` with the triangle in m, when the deck asked for `delta`.
+    pub delta: Option<Vec<f64>>,
+    /// Distance from the contact point to the particle centre in m, when `pos` was asked for.
+    pub distance: Option<Vec<f64>>,
+}
+
+fn header_of(raw: &RawFrame, want: DumpKind) -> Result<Header, DumpError> {
+    let h = parse_header(&raw.bytes, &raw.path, raw.first_line)?;
+    if h.kind != want {
+        let (w, g) = match want {
+            DumpKind::Atoms => ("a dump custom of atoms (`ITEM: NUMBER OF ATOMS`)", "a dump local"),
+            DumpKind::Local => ("a dump local (`ITEM: NUMBER OF ENTRIES`)", "a dump custom of atoms"),
+        };
+        return Err(DumpError::syntax(&raw.path, raw.first_line + 2, format!("expected {w}, found {g}")));
+    }
+    Ok(h)
+}
+
+/// Visits the data rows of a frame: `f(row_index, line_number, tokens)`. Handles the
+/// row-count and column-count checks and truncation.
+fn for_rows<'a>(
+    raw: &'a RawFrame,
+    h: &Header,
+    width: usize,
+    mut f: impl FnMut(usize, usize, &[&'a [u8]]) -> Result<(), DumpError>,
+) -> Result<(), DumpError> {
+    let bytes = &raw.bytes[h.data_offset..];
+    let data_line = raw.first_line + h.header_lines;
+    let mut toks: Vec<&[u8]> = vec![&[][..]; width];
+    let mut pos = 0;
+    for row in 0..h.n_rows {
+        let line_no = data_line + row;
+        let truncated = || DumpError::Truncated {
+            path: raw.path.to_path_buf(),
+            line: raw.first_line,
+            timestep: h.timestep,
+            expected: h.n_rows,
+            found: row,
+        };
+        if pos >= bytes.len() {
+            return Err(truncated());
+        }
+        let (line, complete) = match memchr::memchr(b'\n', &bytes[pos..]) {
+            Some(e) => (&bytes[pos..pos + e], true),
+            None => (&bytes[pos..], false),
+        };
+        pos += line.len() + 1;
+        let n = split_row(line, &mut toks);
+        if n != width {
+            if !complete && raw.last_in_file {
+                return Err(truncated());
+            }
+            if n == 0 {
+                return Err(DumpError::syntax(&raw.path, line_no, format!(
+                    "blank line where row {} of {} was expected", row + 1, h.n_rows)));
+            }
+            return Err(DumpError::syntax(&raw.path, line_no, format!(
+                "expected {width} columns, found {n}")));
+        }
+        f(row, line_no, &toks)?;
+    }
+    let rest = bytes.get(pos..).unwrap_or(&[]);
+    if let Some(extra) = rest.iter().position(|c| !c.is_ascii_whitespace()) {
+        let line = data_line + h.n_rows + memchr::memchr_iter(b'\n', &rest[..extra]).count();
+        return Err(DumpError::syntax(&raw.path, line, format!(
+            "more rows than the {} the header announces", h.n_rows)));
+    }
+    Ok(())
+}
+
+fn bad_number(raw: &RawFrame, line: usize, what: &str, tok: &[u8]) -> DumpError {
+    DumpError::syntax(&raw.path, line, format!(
+        "expected {what} (a finite number), found {:?}", String::from_utf8_lossy(tok)))
+}
+
+/// Parses a `dump custom` frame, keeping id, type, position and radius.
+///
+/// Checks: column count on every row, finite numbers, radius > 0, unique ids.
+pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
+    let h = header_of(raw, DumpKind::Atoms)?;
+    let cols = AtomColumns::find(&h.columns)
+        .map_err(|m| DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, m))?;
+    let n = h.n_rows;
+    let mut ids = Vec::with_capacity(n);
+    let mut types = Vec::with_capacity(n);
+    let mut pos = Vec::with_capacity(n);
+    let mut radius = Vec::with_capacity(n);
+    let scale = if cols.is_diameter { 0.5 } else { 1.0 };
+    for_rows(raw, &h, cols.width, |_, line, t| {
+        let id = parse_id(t[cols.id]).map_err(|e| {
+            DumpError::syntax(&raw.path, line, format!("{}, found {:?}", e.explain(), String::from_utf8_lossy(t[cols.id])))
+        })?;
+        let ty = parse_id(t[cols.kind]).ok().and_then(|v| u32::try_from(v).ok()).ok_or_else(|| {
+            DumpError::syntax(&raw.path, line, format!("expected an atom type, found {:?}", String::from_utf8_lossy(t[cols.kind])))
+        })?;
+        let mut p = [0.0; 3];
+        for (k, name) in ["x", "y", "z"].iter().enumerate() {
+            p[k] = parse_f64(t[cols.pos[k]]).ok_or_else(|| bad_number(raw, line, name, t[cols.pos[k]]))?;
+        }
+        let r = parse_f64(t[cols.radius]).ok_or_else(|| bad_number(raw, line, "the radius", t[cols.radius]))? * scale;
+        if r <= 0.0 {
+            return Err(DumpError::syntax(&raw.path, line, format!("particle {id} has radius {r} m; radii must be positive")));
+        }
+        ids.push(id);
+        types.push(ty);
+        pos.push(p);
+        radius.push(r);
+        Ok(())
+    })?;
+    let data_line = raw.first_line + h.header_lines;
+    let index = IdIndex::build(&ids).map_err(|(id, a, b)| {
+        DumpError::syntax(&raw.path, data_line + b, format!("duplicate particle id {id} (first on line {})", data_line + a))
+    })?;
+    Ok(AtomFrame { path: raw.path.clone(), data_line, timestep: h.timestep, box_bounds: h.box_bounds, ids, types, pos, radius, index })
+}
+
+struct LocalRows {
+    h: Header,
+    ids: [Vec<u64>; 2],
+    delta: Option<Vec<f64>>,
+    pos: Option<Vec<[f64; 6]>>,
+}
+
+fn parse_local(raw: &RawFrame, layout: &LocalLayout, want_pos: bool) -> Result<LocalRows, DumpError> {
+    let h = header_of(raw, DumpKind::Local)?;
+    if h.columns.len() != layout.width {
+        let what = match layout.source {
+            LocalSource::Pair => "pair_keywords",
+            LocalSource::Wall => "wall_keywords",
+        };
+        return Err(DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, format!(
+            "the dump has {} columns but the scene's {what} give {}; list the keywords the deck passed to the compute",
+            h.columns.len(), layout.width)));
+    }
+    let n = h.n_rows;
+    let mut ids = [Vec::with_capacity(n), Vec::with_capacity(n)];
+    let mut delta = layout.delta.map(|_| Vec::with_capacity(n));
+    let mut pos = (want_pos && layout.pos.is_some()).then(|| Vec::with_capacity(n));
+    for_rows(raw, &h, layout.width, |_, line, t| {
+        for k in 0..2 {
+            let tok = t[layout.ids[k]];
+            let v = parse_id(tok).map_err(|e| {
+                DumpError::syntax(&raw.path, line, format!("column {}: {}, found {:?}", layout.ids[k] + 1, e.explain(), String::from_utf8_lossy(tok)))
+            })?;
+            ids[k].push(v);
+        }
+        if let (Some(d), Some(c)) = (delta.as_mut(), layout.delta) {
+            d.push(parse_f64(t[c]).ok_or_else(|| bad_number(raw, line, "delta", t[c]))?);
+        }
+        if let (Some(p), Some(c)) = (pos.as_mut(), layout.pos) {
+            let mut v = [0.0; 6];
+            let base = if layout.source == LocalSource::Wall { c - 3 } else { c };
+            for k in 0..6 {
+                v[k] = parse_f64(t[base + k]).ok_or_else(|| bad_number(raw, line, "a position", t[base + k]))?;
+            }
+            p.push(v);
+        }
+        Ok(())
+    })?;
+    Ok(LocalRows { h, ids, delta, pos })
+}
+
+/// Parses a `compute pair/gran/local` frame laid out as `layout`.
+pub fn parse_pairs(raw: &RawFrame, layout: &LocalLayout) -> Result<PairFrame, DumpError> {
+    let rows = parse_local(raw, layout, false)?;
+    let [id_i, id_j] = rows.ids;
+    Ok(PairFrame {
+        path: raw.path.clone(),
+        data_line: raw.first_line + rows.h.header_lines,
+        timestep: rows.h.timestep,
+        id_i,
+        id_j,
+        delta: rows.delta,
+    })
+}
+
+/// Parses a `compute wall/gran/local` frame laid out as `layout`.
+pub fn parse_walls(raw: &RawFrame, layout: &LocalLayout) -> Result<WallFrame, DumpError> {
+    let rows = parse_local(raw, layout, layout.delta.is_none())?;
+    let [mesh, particle] = rows.ids;
+    let data_line = raw.first_line + rows.h.header_lines;
+    let mesh = mesh
+        .into_iter()
+        .enumerate()
+        .map(|(k, m)| {
+            u32::try_from(m).map_err(|_| DumpError::syntax(&raw.path, data_line + k, format!("mesh id {m} out of range")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let distance = rows.pos.map(|p| {
+        p.iter()
+            .map(|v| ((v[0] - v[3]).powi(2) + (v[1] - v[4]).powi(2) + (v[2] - v[5]).powi(2)).sqrt())
+            .collect()
+    });
+    Ok(WallFrame { path: raw.path.clone(), data_line, timestep: rows.h.timestep, mesh, particle, delta: rows.delta, distance })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn raw(text: &str, last: bool) -> RawFrame {
+        RawFrame {
+            path: Arc::new(PathBuf::from("t.dump")),
+            first_line: 1,
+            timestep: 0,
+            bytes: text.as_bytes().to_vec(),
+            last_in_file: last,
+        }
+    }
+
+    const HEAD: &str = "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius vx \n";
+
+    #[test]
+    fn atoms_roundtrip() {
+        let f = parse_atoms(&raw(&format!("{HEAD}5 1 0.1 0.2 0.3 0.01 9 \n3 2 1e-3 -2 3.25 0.02 0 \n"), true)).unwrap();
+        assert_eq!(f.ids, [5, 3]);
+        assert_eq!(f.types, [1, 2]);
+        assert_eq!(f.pos[1], [1e-3, -2.0, 3.25]);
+        assert_eq!(f.radius, [0.01, 0.02]);
+        assert_eq!(f.index.get(3), Some(1));
+        assert_eq!(f.index.get(4), None);
+        assert_eq!(f.data_line, 10);
+    }
+
+    fn err(body: &str, last: bool) -> String {
+        parse_atoms(&raw(&format!("{HEAD}{body}"), last)).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn atoms_errors_name_line_and_cause() {
+        assert_eq!(err("1 1 0 0 0 0.01 0\n1 1 0 0 1 0.01 0\n", true), "t.dump:11: duplicate particle id 1 (first on line 10)");
+        assert_eq!(err("1 1 0 0 0 0.01 0\n2 1 0 0 1 0.01\n", false), "t.dump:11: expected 7 columns, found 6");
+        assert_eq!(err("1 1 nan 0 0 0.01 0\n2 1 0 0 1 0.01 0\n", true), "t.dump:10: expected x (a finite number), found \"nan\"");
+        assert_eq!(err("1 1 0 0 0 -0.01 0\n2 1 0 0 1 0.01 0\n", true), "t.dump:10: particle 1 has radius -0.01 m; radii must be positive");
+        assert_eq!(err("1 1 0 0 0 0.01 0\n2 1 0 0 1 0.01 0\n3 1 0 0 0 1 1\n", true), "t.dump:12: more rows than the 2 the header announces");
+        let t = parse_atoms(&raw(&format!("{HEAD}1 1 0 0 0 0.01 0\n2 1 0 0"), true)).unwrap_err();
+        assert!(t.is_truncated(), "{t}");
+        let t = parse_atoms(&raw(&format!("{HEAD}1 1 0 0 0 0.01 0\n"), true)).unwrap_err();
+        assert!(t.is_truncated(), "{t}");
+    }
+
+    #[test]
+    fn empty_frame_and_diameter() {
+        let text = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z diameter \n";
+        let f = parse_atoms(&raw(text, true)).unwrap();
+        assert!(f.ids.is_empty());
+        let text = text.replace("ATOMS\n0", "ATOMS\n1").to_string() + "1 1 0 0 0 0.5\n";
+        assert_eq!(parse_atoms(&raw(&text, true)).unwrap().radius, [0.25]);
+    }
+
+    #[test]
+    fn pair_and_wall_frames() {
+        let pl = LocalLayout::from_keywords(LocalSource::Pair, &["pos", "id", "force", "contactArea", "delta"]).unwrap();
+        let text = "ITEM: TIMESTEP\n9\nITEM: NUMBER OF ENTRIES\n1\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ENTRIES c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6] c_p[7] c_p[8] c_p[9] c_p[10] c_p[11] c_p[12] c_p[13] c_p[14] \n0 0 0 1 0 0 12 7 0 1 2 3 1e-5 1.5e-7 \n";
+        let p = parse_pairs(&raw(text, true), &pl).unwrap();
+        assert_eq!((p.id_i[0], p.id_j[0], p.delta.as_ref().unwrap()[0]), (12, 7, 1.5e-7));
+        let wl = LocalLayout::from_keywords(LocalSource::Wall, &["pos", "id", "force", "contactArea", "delta"]).unwrap();
+        let w = parse_walls(&raw(&text.replace("12 7 0", "1 2 1732"), true), &wl).unwrap();
+        assert_eq!((w.mesh[0], w.particle[0]), (1, 1732));
+        let short = LocalLayout::from_keywords(LocalSource::Pair, &["id", "delta"]).unwrap();
+        let e = parse_pairs(&raw(text, true), &short).unwrap_err().to_string();
+        assert!(e.contains("14 columns but the scene's pair_keywords give 4"), "{e}");
+        let e = parse_atoms(&raw(text, true)).unwrap_err().to_string();
+        assert!(e.contains("expected a dump custom of atoms"), "{e}");
+    }
+}

@@ -1,0 +1,268 @@
+//! Splitting a dump file into frames without parsing them, one frame in memory at a time.
+
+use std::fs::File;
+use std::io::{BufReader, Read};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use crate::DumpError;
+
+const MARKER: &[u8] = b"ITEM: TIMESTEP";
+const BLOCK: usize = 1 << 22;
+
+/// The bytes of one frame and where they came from.
+#[derive(Clone, Debug)]
+pub struct RawFrame {
+    /// File the frame was read from.
+    pub path: Arc<PathBuf>,
+    /// 1-based line number of the frame's `ITEM: TIMESTEP` line.
+    pub first_line: usize,
+    /// Timestep (read from the second line; the full header is parsed later).
+    pub timestep: u64,
+    /// The frame's text, from `ITEM: TIMESTEP` up to (not including) the next frame.
+    pub bytes: Vec<u8>,
+    /// True if no frame follows in the same file.
+    pub last_in_file: bool,
+}
+
+/// Streams the frames of one file (plain text or gzip, detected from its first bytes).
+pub struct FrameReader {
+    path: Arc<PathBuf>,
+    inner: Box<dyn Read + Send>,
+    buf: Vec<u8>,
+    /// Where the next frame starts in `buf`.
+    start: usize,
+    /// How far `buf[start..]` has been searched for the next marker.
+    searched: usize,
+    line: usize,
+    eof: bool,
+    failed: bool,
+    deferred: Option<DumpError>,
+}
+
+/// Opens a file, wrapping it in a gzip decoder when it starts with the gzip magic bytes.
+pub(crate) fn open_maybe_gz(path: &Path) -> Result<Box<dyn Read + Send>, DumpError> {
+    let io = |source| DumpError::Io { path: path.to_path_buf(), source };
+    let mut file = BufReader::with_capacity(1 << 16, File::open(path).map_err(io)?);
+    let mut magic = [0u8; 2];
+    let n = read_full(&mut file, &mut magic).map_err(io)?;
+    let file = std::io::Cursor::new(magic[..n].to_vec()).chain(file);
+    if n == 2 && magic == [0x1f, 0x8b] {
+        Ok(Box::new(BufReader::with_capacity(1 << 16, flate2::read::MultiGzDecoder::new(file))))
+    } else {
+        Ok(Box::new(file))
+    }
+}
+
+fn read_full(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match r.read(&mut buf[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(n)
+}
+
+impl FrameReader {
+    /// Opens `path` for reading frame by frame.
+    pub fn open(path: &Path) -> Result<Self, DumpError> {
+        Ok(FrameReader {
+            path: Arc::new(path.to_path_buf()),
+            inner: open_maybe_gz(path)?,
+            buf: Vec::new(),
+            start: 0,
+            searched: 0,
+            line: 1,
+            eof: false,
+            failed: false,
+            deferred: None,
+        })
+    }
+
+    /// The file being read.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn fill(&mut self) -> Result<(), DumpError> {
+        if self.start > 0 && self.start * 2 >= self.buf.len() {
+            self.buf.drain(..self.start);
+            self.start = 0;
+        }
+        let old = self.buf.len();
+        self.buf.resize(old + BLOCK, 0);
+        let n = read_full(&mut self.inner, &mut self.buf[old..])
+            .map_err(|source| DumpError::Io { path: self.path.to_path_buf(), source })?;
+        self.buf.truncate(old + n);
+        if n == 0 {
+            self.eof = true;
+        }
+        Ok(())
+    }
+
+    /// Position (relative to `start`) of the next frame marker at a line start after the
+    /// current frame's own marker, or `None` if the buffer holds no such marker yet.
+    fn find_next(&mut self) -> Option<usize> {
+        let hay = &self.buf[self.start..];
+        let from = self.searched.max(1);
+        let finder = memchr::memmem::Finder::new(MARKER);
+        let mut at = from;
+        while let Some(p) = finder.find(&hay[at..]) {
+            let p = at + p;
+            if hay[p - 1] == b'\n' {
+                return Some(p);
+            }
+            at = p + 1;
+        }
+        self.searched = hay.len().saturating_sub(MARKER.len());
+        None
+    }
+
+    fn next_frame(&mut self) -> Result<Option<RawFrame>, DumpError> {
+        // Skip blank space between frames or at the end of the file.
+        loop {
+            while self.start < self.buf.len() && self.buf[self.start].is_ascii_whitespace() {
+                if self.buf[self.start] == b'\n' {
+                    self.line += 1;
+                }
+                self.start += 1;
+            }
+            if self.start < self.buf.len() || self.eof {
+                break;
+            }
+            self.fill()?;
+        }
+        if self.start >= self.buf.len() {
+            return Ok(None);
+        }
+        while self.buf.len() - self.start < MARKER.len() && !self.eof {
+            self.fill()?;
+        }
+        if !self.buf[self.start..].starts_with(MARKER) {
+            let end = memchr::memchr(b'\n', &self.buf[self.start..]).map_or(self.buf.len(), |e| self.start + e);
+            let found = String::from_utf8_lossy(&self.buf[self.start..end.min(self.start + 80)]).into_owned();
+            return Err(DumpError::syntax(&self.path, self.line, format!("expected `ITEM: TIMESTEP` at the start of a frame, found {found:?}")));
+        }
+        self.searched = 0;
+        let end = loop {
+            if let Some(p) = self.find_next() {
+                break Some(p);
+            }
+            if self.eof {
+                break None;
+            }
+            self.fill()?;
+        };
+        let len = end.unwrap_or(self.buf.len() - self.start);
+        let bytes = self.buf[self.start..self.start + len].to_vec();
+        self.start += len;
+        let first_line = self.line;
+        self.line += memchr::memchr_iter(b'\n', &bytes).count();
+        let timestep = quick_timestep(&bytes).ok_or_else(|| {
+            DumpError::syntax(&self.path, first_line + 1, "expected a timestep (integer) after `ITEM: TIMESTEP`")
+        })?;
+        let last_in_file = end.is_none();
+        Ok(Some(RawFrame { path: self.path.clone(), first_line, timestep, bytes, last_in_file }))
+    }
+}
+
+/// The integer on the line after `ITEM: TIMESTEP`.
+fn quick_timestep(bytes: &[u8]) -> Option<u64> {
+    let nl = memchr::memchr(b'\n', bytes)?;
+    let rest = &bytes[nl + 1..];
+    let end = memchr::memchr(b'\n', rest).unwrap_or(rest.len());
+    std::str::from_utf8(&rest[..end]).ok()?.trim().parse().ok()
+}
+
+impl FrameReader {
+    /// A reader that yields `e` and then nothing (used to defer an error to its frame).
+    pub(crate) fn failed_with(e: DumpError) -> Self {
+        FrameReader {
+            path: Arc::new(PathBuf::new()),
+            inner: Box::new(std::io::empty()),
+            buf: Vec::new(),
+            start: 0,
+            searched: 0,
+            line: 1,
+            eof: true,
+            failed: false,
+            deferred: None,
+        }
+        .with_error(e)
+    }
+
+    fn with_error(mut self, e: DumpError) -> Self {
+        self.deferred = Some(e);
+        self
+    }
+}
+
+impl Iterator for FrameReader {
+    type Item = Result<RawFrame, DumpError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if let Some(e) = self.deferred.take() {
+            self.failed = true;
+            return Some(Err(e));
+        }
+        if self.failed {
+            return None;
+        }
+        let r = self.next_frame().transpose();
+        if matches!(r, Some(Err(_))) {
+            self.failed = true;
+        }
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    fn frame(step: u64, rows: &[&str]) -> String {
+        let mut s = format!(
+            "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius \n",
+            rows.len()
+        );
+        for r in rows {
+            s.push_str(r);
+            s.push('\n');
+        }
+        s
+    }
+
+    #[test]
+    fn splits_multi_frame_files_plain_and_gz() {
+        let text = frame(0, &["1 1 0 0 0 1"]) + &frame(10, &[]) + &frame(20, &["1 1 0 0 0 1", "2 1 1 0 0 1"]);
+        let dir = tempfile::tempdir().unwrap();
+        let plain = dir.path().join("d.txt");
+        std::fs::write(&plain, &text).unwrap();
+        let gz = dir.path().join("d.txt.gz");
+        let mut enc = flate2::write::GzEncoder::new(File::create(&gz).unwrap(), flate2::Compression::fast());
+        enc.write_all(text.as_bytes()).unwrap();
+        enc.finish().unwrap();
+        for p in [&plain, &gz] {
+            let frames: Vec<RawFrame> = FrameReader::open(p).unwrap().map(|f| f.unwrap()).collect();
+            assert_eq!(frames.iter().map(|f| f.timestep).collect::<Vec<_>>(), [0, 10, 20]);
+            assert_eq!(frames.iter().map(|f| f.first_line).collect::<Vec<_>>(), [1, 11, 20]);
+            assert_eq!(frames.iter().map(|f| f.last_in_file).collect::<Vec<_>>(), [false, false, true]);
+            let joined: Vec<u8> = frames.iter().flat_map(|f| f.bytes.clone()).collect();
+            assert_eq!(joined, text.as_bytes());
+        }
+    }
+
+    #[test]
+    fn garbage_is_an_error_with_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x");
+        std::fs::write(&p, "\nhello\n").unwrap();
+        let e = FrameReader::open(&p).unwrap().next().unwrap().unwrap_err().to_string();
+        assert!(e.ends_with(":2: expected `ITEM: TIMESTEP` at the start of a frame, found \"hello\""), "{e}");
+    }
+}

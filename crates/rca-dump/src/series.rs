@@ -1,0 +1,198 @@
+//! A time-ordered stream of frames over many files (one file per frame, multi-frame files, or
+//! a mix), read one frame at a time.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use crate::header::{parse_header, DumpKind, Header};
+use crate::reader::open_maybe_gz;
+use crate::{DumpError, FrameReader, RawFrame};
+
+/// Reads the header of the first frame of `path` (decompressing only its first bytes).
+/// `Ok(None)` when the file is empty or is not a LIGGGHTS dump.
+pub fn sniff_header(path: &Path) -> Result<Option<Header>, DumpError> {
+    let mut head = Vec::with_capacity(1 << 16);
+    open_maybe_gz(path)?
+        .take(1 << 16)
+        .read_to_end(&mut head)
+        .map_err(|source| DumpError::Io { path: path.to_path_buf(), source })?;
+    if !head.starts_with(b"ITEM: TIMESTEP") {
+        return Ok(None);
+    }
+    Ok(parse_header(&head, path, 1).ok())
+}
+
+/// The dump style of `path`, or `None` if it is not a dump (or is empty).
+pub fn sniff_kind(path: &Path) -> Result<Option<DumpKind>, DumpError> {
+    Ok(sniff_header(path)?.map(|h| h.kind))
+}
+
+/// Frames of several files in increasing timestep order.
+///
+/// Files are ordered by their first timestep; frames must then increase strictly across the
+/// whole series (an overlap between files is an error naming both). Only one frame is held
+/// ahead, to know whether the current one is the last of the series.
+pub struct DumpSeries {
+    files: Vec<PathBuf>,
+    next_file: usize,
+    reader: Option<FrameReader>,
+    ahead: Option<RawFrame>,
+    last: Option<(u64, PathBuf)>,
+    done: bool,
+}
+
+impl DumpSeries {
+    /// Orders `files` by their first timestep. Files with no frame are left out.
+    pub fn open(files: Vec<PathBuf>) -> Result<Self, DumpError> {
+        let mut keyed = Vec::with_capacity(files.len());
+        for f in files {
+            if let Some(h) = sniff_header(&f)? {
+                keyed.push((h.timestep, f));
+            } else if std::fs::metadata(&f).map(|m| m.len() > 0).unwrap_or(false) {
+                return Err(DumpError::syntax(&f, 1, "not a LIGGGHTS dump: expected `ITEM: TIMESTEP` followed by a valid frame header"));
+            }
+        }
+        keyed.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        Ok(DumpSeries {
+            files: keyed.into_iter().map(|(_, f)| f).collect(),
+            next_file: 0,
+            reader: None,
+            ahead: None,
+            last: None,
+            done: false,
+        })
+    }
+
+    /// Files in the order they are read.
+    pub fn files(&self) -> &[PathBuf] {
+        &self.files
+    }
+
+    fn pull(&mut self) -> Result<Option<RawFrame>, DumpError> {
+        loop {
+            if let Some(r) = self.reader.as_mut() {
+                match r.next() {
+                    Some(f) => return f.map(Some),
+                    None => self.reader = None,
+                }
+            }
+            let Some(f) = self.files.get(self.next_file) else { return Ok(None) };
+            self.next_file += 1;
+            self.reader = Some(FrameReader::open(f)?);
+        }
+    }
+
+    /// The next frame and whether it is the last of the whole series.
+    pub fn next_frame(&mut self) -> Result<Option<(RawFrame, bool)>, DumpError> {
+        if self.done {
+            return Ok(None);
+        }
+        let cur = match self.ahead.take() {
+            Some(f) => f,
+            None => match self.pull() {
+                Ok(Some(f)) => f,
+                Ok(None) => {
+                    self.done = true;
+                    return Ok(None);
+                }
+                Err(e) => {
+                    self.done = true;
+                    return Err(e);
+                }
+            },
+        };
+        if let Some((t, p)) = &self.last {
+            if cur.timestep <= *t {
+                self.done = true;
+                return Err(DumpError::Frame {
+                    path: cur.path.to_path_buf(),
+                    timestep: cur.timestep,
+                    msg: format!(
+                        "frame (line {}) does not come after timestep {t} of {}; frames must have increasing timesteps across files",
+                        cur.first_line,
+                        p.display()
+                    ),
+                });
+            }
+        }
+        self.last = Some((cur.timestep, cur.path.to_path_buf()));
+        match self.pull() {
+            Ok(next) => {
+                let is_last = next.is_none();
+                self.ahead = next;
+                Ok(Some((cur, is_last)))
+            }
+            // The error belongs to the next frame: report it on the next call.
+            Err(e) => {
+                self.pending_error(e);
+                Ok(Some((cur, false)))
+            }
+        }
+    }
+
+    fn pending_error(&mut self, e: DumpError) {
+        self.files.truncate(self.next_file);
+        self.reader = Some(FrameReader::failed_with(e));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(step: u64) -> String {
+        format!("ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius\n")
+    }
+
+    #[test]
+    fn orders_per_frame_files_numerically_and_checks_overlap() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut files = Vec::new();
+        for step in [1000u64, 200, 30] {
+            let p = dir.path().join(format!("atoms_{step}.liggghts"));
+            std::fs::write(&p, frame(step)).unwrap();
+            files.push(p);
+        }
+        let multi = dir.path().join("more.liggghts");
+        std::fs::write(&multi, frame(2000) + &frame(3000)).unwrap();
+        files.push(multi.clone());
+        std::fs::write(dir.path().join("empty"), "").unwrap();
+        files.push(dir.path().join("empty"));
+        let mut s = DumpSeries::open(files.clone()).unwrap();
+        let mut got = Vec::new();
+        while let Some((f, last)) = s.next_frame().unwrap() {
+            got.push((f.timestep, last));
+        }
+        assert_eq!(got, [(30, false), (200, false), (1000, false), (2000, false), (3000, true)]);
+
+        std::fs::write(&multi, frame(20) + &frame(3000)).unwrap();
+        std::fs::write(&files[0], frame(1000) + &frame(2500)).unwrap();
+        let mut s = DumpSeries::open(files).unwrap();
+        let mut err = None;
+        loop {
+            match s.next_frame() {
+                Ok(Some(_)) => {}
+                Ok(None) => break,
+                Err(e) => {
+                    err = Some(e.to_string());
+                    break;
+                }
+            }
+        }
+        let err = err.expect("overlap must be detected");
+        // more.liggghts (20, 3000) is read first, then atoms_30 goes back in time.
+        assert!(err.contains("atoms_30.liggghts: timestep 30") && err.contains("after timestep 3000 of") && err.contains("more.liggghts"), "{err}");
+    }
+
+    #[test]
+    fn sniffs_kinds() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a");
+        std::fs::write(&a, frame(0)).unwrap();
+        let b = dir.path().join("b");
+        std::fs::write(&b, "solid x\n").unwrap();
+        assert_eq!(sniff_kind(&a).unwrap(), Some(DumpKind::Atoms));
+        assert_eq!(sniff_kind(&b).unwrap(), None);
+        assert!(DumpSeries::open(vec![b]).is_err());
+    }
+}
