@@ -1,0 +1,72 @@
+//! Error-free transformations and a double-double accumulator, for residuals and currents
+//! that must not lose the digits an ordinary sum would cancel.
+
+/// `a + b = s + e` exactly (Knuth's TwoSum).
+#[inline]
+pub(crate) fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// `a · b = p + e` exactly (with a fused multiply-add).
+#[inline]
+pub(crate) fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    let p = a * b;
+    (p, a.mul_add(b, -p))
+}
+
+/// A double-double accumulator: the value is `hi + lo` with `|lo| ≤ ulp(hi)/2`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Dd {
+    hi: f64,
+    lo: f64,
+}
+
+impl Dd {
+    /// Adds `x` exactly up to double-double precision.
+    #[inline]
+    pub(crate) fn add(&mut self, x: f64) {
+        let (s, e) = two_sum(self.hi, x);
+        let (hi, lo) = two_sum(s, e + self.lo);
+        self.hi = hi;
+        self.lo = lo;
+    }
+
+    /// Adds the exact product `a · b`.
+    #[inline]
+    pub(crate) fn add_prod(&mut self, a: f64, b: f64) {
+        let (p, e) = two_prod(a, b);
+        let (s, e2) = two_sum(self.hi, p);
+        let (hi, lo) = two_sum(s, e2 + e + self.lo);
+        self.hi = hi;
+        self.lo = lo;
+    }
+
+    /// The value rounded to f64.
+    #[inline]
+    pub(crate) fn value(self) -> f64 {
+        self.hi + self.lo
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_what_a_plain_sum_loses() {
+        let mut d = Dd::default();
+        let mut plain = 0.0;
+        for x in [1e16, 1.0, -1e16, 1.0] {
+            d.add(x);
+            plain += x;
+        }
+        assert_eq!(d.value(), 2.0);
+        assert_ne!(plain, 2.0);
+        let mut p = Dd::default();
+        p.add_prod(1.0 + f64::EPSILON, 1.0 - f64::EPSILON);
+        p.add(-1.0);
+        assert_eq!(p.value(), -f64::EPSILON * f64::EPSILON);
+    }
+}

@@ -1,0 +1,549 @@
+//! The grounded (Dirichlet-reduced) Laplacian and its solution.
+//!
+//! Free nodes `0..n_free`; two terminals, the source at potential 1 V and the sink at 0 V.
+//! The reduced Laplacian `A` (free × free) is symmetric positive definite exactly when every
+//! free node is connected to a terminal, which [`GroundedNetworkBuilder::build`] checks.
+//!
+//! **Accuracy.** Both `A v = b_source` (source 1, sink 0) and `A u = b_sink` (source 0,
+//! sink 1) are solved with the same factor, `u = 1 − v` in exact arithmetic. The source
+//! current is taken from `u` and the sink current from `v`, so each is a sum of terms that
+//! are small where it matters — never `1 − v` formed by cancellation near the source. Each
+//! solution is then refined: the residual is evaluated in flux form, `r_i = Σ_j g_ij (x_j −
+//! x_i)`, with exact products and double-double sums, and the correction solved with the same
+//! factor. The reported `current_imbalance = |I_source − I_sink| / I` is therefore a true
+//! Kirchhoff check of the refined solution, not of the factor's round-off.
+
+use faer::prelude::*;
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::Side;
+
+use crate::compensated::Dd;
+
+/// One of the two fixed-potential nodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Terminal {
+    /// At 1 V.
+    Source,
+    /// At 0 V.
+    Sink,
+}
+
+/// Why a network cannot be solved.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SolveError {
+    /// An edge names a node `≥ n_free`.
+    #[error("edge {edge} names node {node}, but the network has {n_free} free nodes")]
+    NodeOutOfRange {
+        /// Edge index in insertion order.
+        edge: usize,
+        /// The offending node.
+        node: usize,
+        /// Number of free nodes.
+        n_free: usize,
+    },
+    /// A conductance that is not finite and positive, or an edge from a node to itself.
+    #[error("edge {edge} has conductance {g} S between nodes {a} and {b}; conductances must be finite and positive between distinct nodes")]
+    BadEdge {
+        /// Edge index.
+        edge: usize,
+        /// Endpoint.
+        a: usize,
+        /// Endpoint.
+        b: usize,
+        /// Conductance in S.
+        g: f64,
+    },
+    /// Free nodes with no path to either terminal: the system would be singular.
+    #[error("{count} free nodes (for example node {example}) are connected to neither terminal")]
+    Floating {
+        /// How many.
+        count: usize,
+        /// One of them.
+        example: usize,
+    },
+    /// No path from source to sink: the resistance is infinite. Callers usually treat this
+    /// as an open circuit before building.
+    #[error("source and sink are not connected")]
+    Disconnected,
+    /// faer could not factor the matrix.
+    #[error("sparse Cholesky failed: {0}")]
+    Factorization(String),
+}
+
+/// Options of [`GroundedNetwork::solve`].
+#[derive(Clone, Copy, Debug)]
+pub struct SolveOptions {
+    /// Maximum iterative-refinement steps per right-hand side (default 4).
+    pub max_refinement: usize,
+    /// Keep the node potentials in the [`Solution`] (default false).
+    pub keep_potentials: bool,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions { max_refinement: 4, keep_potentials: false }
+    }
+}
+
+/// The result of a solve, for 1 V between source and sink.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    /// Two-terminal resistance in Ω: `2 / (I_source + I_sink)`.
+    pub resistance_ohm: f64,
+    /// Current out of the source in A.
+    pub current_source: f64,
+    /// Current into the sink in A.
+    pub current_sink: f64,
+    /// `|I_source − I_sink| / I`, the Kirchhoff check.
+    pub current_imbalance: f64,
+    /// Normwise relative backward error `‖b − A x‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)`, the larger of the
+    /// two solves.
+    pub residual: f64,
+    /// Refinement steps taken (largest of the two solves).
+    pub refinement_steps: usize,
+    /// Potentials of the free nodes in V, when asked for.
+    pub potentials: Option<Vec<f64>>,
+}
+
+/// A resistor network with every free node connected to a terminal.
+#[derive(Clone, Debug)]
+pub struct GroundedNetwork {
+    n_free: usize,
+    edges: Vec<(u32, u32, f64)>,
+    terminal_edges: [Vec<(u32, f64)>; 2],
+    direct: f64,
+}
+
+/// Collects edges; [`GroundedNetworkBuilder::build`] validates them.
+#[derive(Clone, Debug, Default)]
+pub struct GroundedNetworkBuilder {
+    n_free: usize,
+    edges: Vec<(usize, usize, f64)>,
+    terminal_edges: [Vec<(usize, f64)>; 2],
+    direct: Vec<f64>,
+}
+
+impl GroundedNetworkBuilder {
+    /// An edge of conductance `g` (S) between free nodes `a` and `b`.
+    pub fn edge(&mut self, a: usize, b: usize, g: f64) -> &mut Self {
+        self.edges.push((a, b, g));
+        self
+    }
+
+    /// An edge of conductance `g` (S) between free node `a` and a terminal.
+    pub fn terminal_edge(&mut self, a: usize, t: Terminal, g: f64) -> &mut Self {
+        self.terminal_edges[t as usize].push((a, g));
+        self
+    }
+
+    /// A conductance `g` (S) directly between source and sink.
+    pub fn direct(&mut self, g: f64) -> &mut Self {
+        self.direct.push(g);
+        self
+    }
+
+    /// Validates node ranges and conductances and checks that no free node floats.
+    pub fn build(&self) -> Result<GroundedNetwork, SolveError> {
+        let n = self.n_free;
+        let src = n;
+        let snk = n + 1;
+        let mut uf = UnionFind::new(n + 2);
+        let mut edges = Vec::with_capacity(self.edges.len());
+        let check_g = |edge: usize, a: usize, b: usize, g: f64| {
+            if !(g.is_finite() && g > 0.0) || a == b {
+                Err(SolveError::BadEdge { edge, a, b, g })
+            } else {
+                Ok(())
+            }
+        };
+        let range = |edge: usize, node: usize| {
+            if node >= n { Err(SolveError::NodeOutOfRange { edge, node, n_free: n }) } else { Ok(()) }
+        };
+        for (k, &(a, b, g)) in self.edges.iter().enumerate() {
+            range(k, a)?;
+            range(k, b)?;
+            check_g(k, a, b, g)?;
+            uf.union(a, b);
+            edges.push((a as u32, b as u32, g));
+        }
+        let mut terminal_edges = [Vec::new(), Vec::new()];
+        let mut k = self.edges.len();
+        for (t, list) in self.terminal_edges.iter().enumerate() {
+            let node = if t == 0 { src } else { snk };
+            for &(a, g) in list {
+                range(k, a)?;
+                check_g(k, a, node, g)?;
+                uf.union(a, node);
+                terminal_edges[t].push((a as u32, g));
+                k += 1;
+            }
+        }
+        let mut direct = 0.0;
+        for &g in &self.direct {
+            check_g(k, src, snk, g)?;
+            uf.union(src, snk);
+            direct += g;
+            k += 1;
+        }
+        let (rs, rt) = (uf.find(src), uf.find(snk));
+        if rs != rt {
+            return Err(SolveError::Disconnected);
+        }
+        let floating: Vec<usize> = (0..n).filter(|&i| uf.find(i) != rs).collect();
+        if let Some(&example) = floating.first() {
+            return Err(SolveError::Floating { count: floating.len(), example });
+        }
+        Ok(GroundedNetwork { n_free: n, edges, terminal_edges, direct })
+    }
+}
+
+struct UnionFind {
+    parent: Vec<u32>,
+}
+
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind { parent: (0..n as u32).collect() }
+    }
+    fn find(&mut self, mut x: usize) -> usize {
+        while self.parent[x] as usize != x {
+            let p = self.parent[x] as usize;
+            self.parent[x] = self.parent[p];
+            x = p;
+        }
+        x
+    }
+    fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            self.parent[ra.max(rb)] = ra.min(rb) as u32;
+        }
+    }
+}
+
+/// Lower triangle of the reduced Laplacian in CSC form, plus what refinement needs.
+struct Assembled {
+    matrix: SparseColMat<u32, f64>,
+    /// `Σ_j |A_ij|` per row, for the backward error.
+    row_abs: Vec<f64>,
+}
+
+impl GroundedNetwork {
+    /// Starts a network of `n_free` free nodes.
+    pub fn builder(n_free: usize) -> GroundedNetworkBuilder {
+        GroundedNetworkBuilder { n_free, ..Default::default() }
+    }
+
+    /// Number of free nodes (unknowns).
+    pub fn n_free(&self) -> usize {
+        self.n_free
+    }
+
+    /// Number of edges between free nodes.
+    pub fn n_edges(&self) -> usize {
+        self.edges.len()
+    }
+
+    fn assemble(&self) -> Assembled {
+        let n = self.n_free;
+        let mut diag = vec![0.0; n];
+        let mut row_abs = vec![0.0; n];
+        let mut count = vec![1u32; n]; // the diagonal
+        for &(a, b, g) in &self.edges {
+            diag[a as usize] += g;
+            diag[b as usize] += g;
+            row_abs[a as usize] += g;
+            row_abs[b as usize] += g;
+            count[a.min(b) as usize] += 1;
+        }
+        for list in &self.terminal_edges {
+            for &(a, g) in list {
+                diag[a as usize] += g;
+            }
+        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        col_ptr.push(0u32);
+        for c in &count {
+            col_ptr.push(col_ptr.last().copied().unwrap_or(0) + c);
+        }
+        let nnz = col_ptr[n] as usize;
+        let mut rows = vec![0u32; nnz];
+        let mut vals = vec![0.0; nnz];
+        let mut fill: Vec<u32> = col_ptr[..n].to_vec();
+        for j in 0..n {
+            rows[fill[j] as usize] = j as u32;
+            vals[fill[j] as usize] = diag[j];
+            fill[j] += 1;
+        }
+        for &(a, b, g) in &self.edges {
+            let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+            let f = &mut fill[lo as usize];
+            rows[*f as usize] = hi;
+            vals[*f as usize] = -g;
+            *f += 1;
+        }
+        // Sort each column by row and merge parallel edges.
+        let mut out_ptr = Vec::with_capacity(n + 1);
+        out_ptr.push(0u32);
+        let mut out_rows = Vec::with_capacity(nnz);
+        let mut out_vals = Vec::with_capacity(nnz);
+        let mut scratch: Vec<(u32, f64)> = Vec::new();
+        for j in 0..n {
+            let (s, e) = (col_ptr[j] as usize, col_ptr[j + 1] as usize);
+            scratch.clear();
+            scratch.extend(rows[s..e].iter().copied().zip(vals[s..e].iter().copied()));
+            scratch.sort_by_key(|&(r, _)| r);
+            for &(r, v) in &scratch {
+                if out_rows.len() > out_ptr[j] as usize && out_rows.last() == Some(&r) {
+                    if let Some(last) = out_vals.last_mut() {
+                        *last += v;
+                    }
+                } else {
+                    out_rows.push(r);
+                    out_vals.push(v);
+                }
+            }
+            out_ptr.push(out_rows.len() as u32);
+        }
+        for i in 0..n {
+            row_abs[i] += diag[i];
+        }
+        let symbolic = SymbolicSparseColMat::new_checked(n, n, out_ptr, None, out_rows);
+        Assembled { matrix: SparseColMat::new(symbolic, out_vals), row_abs }
+    }
+
+    /// Flux-form residual `r_i = b_i − (A x)_i` for terminal potentials `phi` = [source, sink],
+    /// in double-double; returns it rounded and `‖r‖∞`.
+    fn residual(&self, x: &[f64], phi: [f64; 2], r: &mut [f64]) -> f64 {
+        let mut acc = vec![Dd::default(); self.n_free];
+        for &(a, b, g) in &self.edges {
+            let (a, b) = (a as usize, b as usize);
+            let d = x[b] - x[a];
+            acc[a].add_prod(g, d);
+            acc[b].add_prod(g, -d);
+        }
+        for (t, list) in self.terminal_edges.iter().enumerate() {
+            for &(a, g) in list {
+                acc[a as usize].add_prod(g, phi[t] - x[a as usize]);
+            }
+        }
+        let mut norm: f64 = 0.0;
+        for (ri, a) in r.iter_mut().zip(&acc) {
+            *ri = a.value();
+            norm = norm.max(ri.abs());
+        }
+        norm
+    }
+
+    /// Current (A) leaving terminal `t` when it is at 1 V and the other at 0 V, from the
+    /// potentials `x` of that system: `Σ g (1 − x_i)`, compensated. Used with the complement
+    /// system so that the terms are small numbers computed directly, not by cancellation.
+    fn terminal_current(&self, t: usize, x: &[f64], other_is_one: bool) -> f64 {
+        let mut acc = Dd::default();
+        for &(a, g) in &self.terminal_edges[t] {
+            let xi = x[a as usize];
+            acc.add_prod(g, if other_is_one { xi } else { 1.0 - xi });
+        }
+        acc.add(self.direct);
+        acc.value()
+    }
+
+    /// Factors the reduced Laplacian and solves for 1 V between the terminals.
+    pub fn solve(&self, opts: &SolveOptions) -> Result<Solution, SolveError> {
+        let n = self.n_free;
+        if n == 0 {
+            // Only direct source–sink conductance (the builder guarantees it is positive).
+            return Ok(Solution {
+                resistance_ohm: 1.0 / self.direct,
+                current_source: self.direct,
+                current_sink: self.direct,
+                current_imbalance: 0.0,
+                residual: 0.0,
+                refinement_steps: 0,
+                potentials: opts.keep_potentials.then(Vec::new),
+            });
+        }
+        let asm = self.assemble();
+        let symbolic = SymbolicLlt::try_new(asm.matrix.symbolic(), Side::Lower)
+            .map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
+        let llt = Llt::try_new_with_symbolic(symbolic, asm.matrix.as_ref(), Side::Lower)
+            .map_err(|e| SolveError::Factorization(format!("{e}")))?;
+        // Column 0: source 1 V, sink 0 V (v). Column 1: source 0 V, sink 1 V (u = 1 − v).
+        let mut b = Mat::<f64>::zeros(n, 2);
+        for (t, list) in self.terminal_edges.iter().enumerate() {
+            for &(a, g) in list {
+                b[(a as usize, t)] += g;
+            }
+        }
+        let mut x = b.clone();
+        llt.solve_in_place(x.as_mut());
+        let mut residual: f64 = 0.0;
+        let mut steps_max = 0;
+        let mut cols: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for c in 0..2 {
+            let phi = if c == 0 { [1.0, 0.0] } else { [0.0, 1.0] };
+            let mut xc: Vec<f64> = (0..n).map(|i| x[(i, c)]).collect();
+            let b_norm = (0..n).map(|i| b[(i, c)].abs()).fold(0.0, f64::max);
+            let a_norm = asm.row_abs.iter().copied().fold(0.0, f64::max);
+            let mut r = vec![0.0; n];
+            let mut rnorm = self.residual(&xc, phi, &mut r);
+            let mut steps = 0;
+            while steps < opts.max_refinement && rnorm > 0.0 {
+                let mut d = Mat::<f64>::from_fn(n, 1, |i, _| r[i]);
+                llt.solve_in_place(d.as_mut());
+                let trial: Vec<f64> = (0..n).map(|i| xc[i] + d[(i, 0)]).collect();
+                let mut r_trial = vec![0.0; n];
+                let tnorm = self.residual(&trial, phi, &mut r_trial);
+                steps += 1;
+                if tnorm >= rnorm {
+                    break;
+                }
+                xc = trial;
+                r = r_trial;
+                rnorm = tnorm;
+            }
+            let x_norm = xc.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let denom = a_norm * x_norm + b_norm;
+            residual = residual.max(if denom > 0.0 { rnorm / denom } else { 0.0 });
+            steps_max = steps_max.max(steps);
+            cols[c] = xc;
+        }
+        let [v, u] = cols;
+        let i_source = self.terminal_current(0, &u, true);
+        let i_sink = self.terminal_current(1, &v, true);
+        let mean = 0.5 * (i_source + i_sink);
+        Ok(Solution {
+            resistance_ohm: 1.0 / mean,
+            current_source: i_source,
+            current_sink: i_sink,
+            current_imbalance: (i_source - i_sink).abs() / mean,
+            residual,
+            refinement_steps: steps_max,
+            potentials: opts.keep_potentials.then_some(v),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    fn solve(b: &GroundedNetworkBuilder) -> Solution {
+        b.build().unwrap().solve(&SolveOptions::default()).unwrap()
+    }
+
+    #[test]
+    fn series_chain() {
+        // source –1– 0 –2– 1 –3– 2 –4– sink: 1 + 1/2 + 1/3 + 1/4 Ω.
+        let mut b = GroundedNetwork::builder(3);
+        b.terminal_edge(0, Terminal::Source, 1.0).edge(0, 1, 2.0).edge(1, 2, 3.0).terminal_edge(2, Terminal::Sink, 4.0);
+        let s = solve(&b);
+        let exact = 1.0 + 0.5 + 1.0 / 3.0 + 0.25;
+        assert!((s.resistance_ohm - exact).abs() / exact < 1e-15, "{}", s.resistance_ohm);
+        assert!(s.current_imbalance < 1e-15);
+    }
+
+    #[test]
+    fn wheatstone_bridge_and_parallel_edges() {
+        // Balanced bridge: the middle edge carries nothing. Parallel duplicate edges add.
+        let mut b = GroundedNetwork::builder(2);
+        b.terminal_edge(0, Terminal::Source, 1.0)
+            .terminal_edge(1, Terminal::Source, 0.5)
+            .terminal_edge(1, Terminal::Source, 0.5)
+            .terminal_edge(0, Terminal::Sink, 1.0)
+            .terminal_edge(1, Terminal::Sink, 1.0)
+            .edge(0, 1, 7.0)
+            .direct(0.25);
+        let s = solve(&b);
+        // Two branches of 2 Ω in parallel, and 4 Ω direct: 1/(0.5 + 0.5 + 0.25).
+        assert!((s.resistance_ohm - 0.8).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rejects_floating_and_bad_edges() {
+        let mut b = GroundedNetwork::builder(3);
+        b.terminal_edge(0, Terminal::Source, 1.0).terminal_edge(0, Terminal::Sink, 1.0).edge(1, 2, 1.0);
+        assert_eq!(b.build().unwrap_err(), SolveError::Floating { count: 2, example: 1 });
+        let mut b = GroundedNetwork::builder(1);
+        b.terminal_edge(0, Terminal::Source, 1.0);
+        assert_eq!(b.build().unwrap_err(), SolveError::Disconnected);
+        let mut b = GroundedNetwork::builder(1);
+        b.edge(0, 0, 1.0);
+        assert!(matches!(b.build(), Err(SolveError::BadEdge { .. })));
+        let mut b = GroundedNetwork::builder(1);
+        b.terminal_edge(0, Terminal::Source, f64::NAN);
+        assert!(matches!(b.build(), Err(SolveError::BadEdge { .. })));
+        let mut b = GroundedNetwork::builder(1);
+        b.edge(0, 3, 1.0);
+        assert!(matches!(b.build(), Err(SolveError::NodeOutOfRange { node: 3, .. })));
+    }
+
+    /// A random connected graph with conductances over `spread` decades, compared with a dense
+    /// LU solve of the full Laplacian (an independent assembly and factorisation).
+    #[test]
+    fn random_stiff_network_matches_dense_and_balances() {
+        for (seed, spread) in [(1u64, 0.0), (2, 6.0), (3, 12.0)] {
+            let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+            let n = 300;
+            let mut b = GroundedNetwork::builder(n);
+            let mut full = Mat::<f64>::zeros(n + 2, n + 2);
+            let add = |full: &mut Mat<f64>, a: usize, c: usize, g: f64| {
+                full[(a, a)] += g;
+                full[(c, c)] += g;
+                full[(a, c)] -= g;
+                full[(c, a)] -= g;
+            };
+            let g_of = |rng: &mut rand::rngs::StdRng| 10f64.powf(rng.random::<f64>() * spread);
+            for i in 1..n {
+                let j = rng.random_range(0..i);
+                let g = g_of(&mut rng);
+                b.edge(i, j, g);
+                add(&mut full, i, j, g);
+            }
+            for _ in 0..2 * n {
+                let i = rng.random_range(0..n);
+                let j = rng.random_range(0..n);
+                if i != j {
+                    let g = g_of(&mut rng);
+                    b.edge(i, j, g);
+                    add(&mut full, i, j, g);
+                }
+            }
+            for t in 0..10 {
+                let g = g_of(&mut rng);
+                b.terminal_edge(t, Terminal::Source, g);
+                add(&mut full, t, n, g);
+                let g = g_of(&mut rng);
+                b.terminal_edge(n - 1 - t, Terminal::Sink, g);
+                add(&mut full, n - 1 - t, n + 1, g);
+            }
+            let s = solve(&b);
+            // Dense: fix V_source = 1, V_sink = 0 by replacing their rows.
+            let mut a = full.clone();
+            let mut rhs = Mat::<f64>::zeros(n + 2, 1);
+            for k in [n, n + 1] {
+                for j in 0..n + 2 {
+                    a[(k, j)] = 0.0;
+                }
+                a[(k, k)] = 1.0;
+            }
+            rhs[(n, 0)] = 1.0;
+            let v = a.partial_piv_lu().solve(&rhs);
+            let mut i_src = 0.0;
+            for j in 0..n + 2 {
+                if j != n {
+                    i_src -= full[(n, j)] * (1.0 - v[(j, 0)]);
+                }
+            }
+            let r_dense = 1.0 / i_src;
+            let rel = (s.resistance_ohm - r_dense).abs() / r_dense;
+            // The dense reference itself loses accuracy with the spread (κ up to ~1e14).
+            let tol = if spread > 10.0 { 1e-4 } else { 1e-10 };
+            assert!(rel < tol, "spread {spread}: sparse {} dense {r_dense} rel {rel:e}", s.resistance_ohm);
+            assert!(s.current_imbalance < 1e-12, "spread {spread}: imbalance {:e}", s.current_imbalance);
+            assert!(s.residual < 1e-15, "spread {spread}: residual {:e}", s.residual);
+        }
+    }
+}
