@@ -1,0 +1,17 @@
+//! The scene: what the DEM simulated and how rca should read it (`scene.toml`, documented key
+//! by key in `docs/scene.md`).
+//!
+//! Architecture invariant: the scene is plain data plus the surface geometry (signed
+//! distances). It parses and validates the TOML — unknown keys are errors — and resolves
+//! materials per atom type; it reads no dumps and builds no networks. The DEM reference mode
+//! reads the same file.
+
+mod file;
+mod geometry;
+mod resolved;
+
+pub use file::SceneError;
+pub use geometry::{Geometry, ElectrodeGeom, PlaneGeom, CylinderGeom};
+pub use resolved::{
+    DumpSpec, ElectrodeContact, Material, NetworkSpec, Report, Scene, Surface,
+};

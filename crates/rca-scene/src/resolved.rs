@@ -1,0 +1,410 @@
+//! The validated scene.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use rca_model::{overlap_correction_factor, DeepOverlapPolicy, ElasticProps};
+
+use crate::file::{RawElastic, RawScene, SceneError};
+use crate::geometry::Geometry;
+
+/// Which files hold which dumps (`[dump]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DumpSpec {
+    /// Seconds per DEM step; `None` leaves `time_s` empty.
+    pub dt: Option<f64>,
+    /// Globs of atom dumps, relative to the dump directory; `None` = sniff every file.
+    pub atoms: Option<Vec<String>>,
+    /// Globs of `compute pair/gran/local` dumps.
+    pub pair_contacts: Option<Vec<String>>,
+    /// Keywords given to that compute (default: LIGGGHTS' own default set).
+    pub pair_keywords: Option<Vec<String>>,
+    /// Globs of `compute wall/gran/local` dumps.
+    pub wall_contacts: Option<Vec<String>>,
+    /// Keywords given to that compute.
+    pub wall_keywords: Option<Vec<String>>,
+}
+
+/// A material (`[materials.NAME]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// Table name.
+    pub name: String,
+    /// LIGGGHTS atom types.
+    pub types: Vec<u32>,
+    /// Electrical conductivity in S/m; `None` = insulator.
+    pub conductivity: Option<f64>,
+    /// Moduli the DEM used, if known.
+    pub sim: Option<ElasticProps>,
+    /// Real moduli (default: the DEM's, i.e. no correction).
+    pub real: Option<ElasticProps>,
+}
+
+/// A surface (`[surfaces.NAME]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Surface {
+    /// Table name.
+    pub name: String,
+    /// Analytic shape, if given.
+    pub geometry: Option<Geometry>,
+    /// Mesh index in the wall contact dump, if given.
+    pub mesh: Option<u32>,
+    /// Moduli of the wall in the DEM, if known.
+    pub sim: Option<ElasticProps>,
+    /// Real moduli of the wall (default: the DEM's).
+    pub real: Option<ElasticProps>,
+}
+
+/// Factors turning the model's resistance into a full-furnace value (`[report]`):
+/// `resistance_full = resistance · series / (parallel · length_scale)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Report {
+    /// Full size over model size (a similar body's resistance scales as 1/L). Default 1.
+    pub length_scale: f64,
+    /// Identical model paths in parallel in the full furnace. Default 1.
+    pub parallel: f64,
+    /// Paths in series in the full furnace. Default 1.
+    pub series: f64,
+}
+
+/// How particle–electrode contacts conduct (`[network] electrode_contact`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ElectrodeContact {
+    /// The particle's half-term against a flat wall (MODEL.md §3.5). Default.
+    HalfTerm,
+    /// The particle is at the electrode's potential.
+    Ideal,
+}
+
+/// Network options (`[network]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NetworkSpec {
+    /// Electrode contact model.
+    pub electrode_contact: ElectrodeContact,
+    /// Deep-overlap policy for pair and wall contacts.
+    pub deep_overlap: DeepOverlapPolicy,
+    /// Largest allowed disagreement between a pair dump's `delta` and the overlap from the
+    /// atom positions, as a fraction of the smaller radius. Default 0.01.
+    pub contact_mismatch_tolerance: f64,
+}
+
+/// A validated scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The file it was read from.
+    pub path: PathBuf,
+    /// `[dump]`.
+    pub dump: DumpSpec,
+    /// `[materials.*]`, in name order.
+    pub materials: Vec<Material>,
+    /// `[surfaces.*]` by name.
+    pub surfaces: BTreeMap<String, Surface>,
+    /// `[report]`.
+    pub report: Report,
+    /// `[network]`.
+    pub network: NetworkSpec,
+    type_material: BTreeMap<u32, usize>,
+}
+
+fn positive(path: &Path, key: &str, v: f64) -> Result<f64, SceneError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SceneError::Invalid { path: path.to_path_buf(), message: format!("{key} must be a positive number, got {v}") })
+    }
+}
+
+fn poisson(path: &Path, key: &str, v: f64) -> Result<f64, SceneError> {
+    if v.is_finite() && v > -1.0 && v < 0.5 {
+        Ok(v)
+    } else {
+        Err(SceneError::Invalid { path: path.to_path_buf(), message: format!("{key} must be in (-1, 0.5), got {v}") })
+    }
+}
+
+/// Builds (sim, real) elastic props for a material or surface table.
+fn elastic(
+    path: &Path,
+    table: &str,
+    global: &RawElastic,
+    sim_y: Option<f64>,
+    sim_nu: Option<f64>,
+    y: Option<f64>,
+    nu: Option<f64>,
+) -> Result<(Option<ElasticProps>, Option<ElasticProps>), SceneError> {
+    let sim_y = sim_y.or(global.youngs_modulus);
+    let sim_nu = sim_nu.or(global.poisson_ratio);
+    let sim = match (sim_y, sim_nu) {
+        (Some(y), nu) => Some(ElasticProps {
+            youngs_modulus: positive(path, &format!("{table}: DEM youngs_modulus"), y)?,
+            poisson_ratio: poisson(path, &format!("{table}: DEM poisson_ratio"), nu.unwrap_or(0.25))?,
+        }),
+        (None, _) => None,
+    };
+    let real = match y {
+        None => {
+            if nu.is_some() && sim.is_none() {
+                return Err(SceneError::Invalid { path: path.to_path_buf(), message: format!(
+                    "{table}: poisson_ratio without a youngs_modulus has no effect; remove it or give youngs_modulus") });
+            }
+            None
+        }
+        Some(y) => {
+            let Some(sim) = sim else {
+                return Err(SceneError::Invalid { path: path.to_path_buf(), message: format!(
+                    "{table}: youngs_modulus (the real value) needs the value the DEM used, to correct overlaps: set [simulation] youngs_modulus or {table}.sim_youngs_modulus") });
+            };
+            Some(ElasticProps {
+                youngs_modulus: positive(path, &format!("{table}.youngs_modulus"), y)?,
+                poisson_ratio: poisson(path, &format!("{table}.poisson_ratio"), nu.unwrap_or(sim.poisson_ratio))?,
+            })
+        }
+    };
+    Ok((sim, real))
+}
+
+impl Scene {
+    /// Reads and validates a scene file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
+        Scene::parse(&text, path)
+    }
+
+    /// Parses and validates scene text; `path` is for messages.
+    pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
+        let raw: RawScene = toml::from_str(text).map_err(|e| SceneError::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string().trim_end().replace('\n', "\n  "),
+        })?;
+        let invalid = |message: String| SceneError::Invalid { path: path.to_path_buf(), message };
+        if let Some(dt) = raw.dump.dt {
+            positive(path, "dump.dt", dt)?;
+        }
+        let mut materials = Vec::new();
+        let mut type_material = BTreeMap::new();
+        for (name, m) in &raw.materials {
+            let table = format!("materials.{name}");
+            if m.types.is_empty() {
+                return Err(invalid(format!("{table}.types is empty; list the LIGGGHTS atom types of this material")));
+            }
+            for &t in &m.types {
+                if let Some(&other) = type_material.get(&t) {
+                    let other: &Material = &materials[other];
+                    return Err(invalid(format!("atom type {t} is in both materials.{} and {table}", other.name)));
+                }
+                type_material.insert(t, materials.len());
+            }
+            let conductivity = m.conductivity.map(|s| positive(path, &format!("{table}.conductivity"), s)).transpose()?;
+            let (sim, real) = elastic(path, &table, &raw.simulation, m.sim_youngs_modulus, m.sim_poisson_ratio, m.youngs_modulus, m.poisson_ratio)?;
+            materials.push(Material { name: name.clone(), types: m.types.clone(), conductivity, sim, real });
+        }
+        let mut surfaces = BTreeMap::new();
+        for (name, s) in &raw.surfaces {
+            let table = format!("surfaces.{name}");
+            let shapes: Vec<Geometry> = [
+                s.plane.map(Geometry::Plane),
+                s.electrode.map(Geometry::Electrode),
+                s.cylinder.map(Geometry::Cylinder),
+            ]
+            .into_iter()
+            .flatten()
+            .collect();
+            if shapes.len() > 1 {
+                return Err(invalid(format!("{table} has {} shapes; give one of plane, electrode, cylinder", shapes.len())));
+            }
+            if shapes.is_empty() && s.mesh.is_none() {
+                return Err(invalid(format!("{table} needs a shape (plane, electrode or cylinder) or a mesh index")));
+            }
+            let geometry = match shapes.first().copied() {
+                Some(Geometry::Plane(mut p)) => {
+                    let n = (p.normal[0].powi(2) + p.normal[1].powi(2) + p.normal[2].powi(2)).sqrt();
+                    if !(n.is_finite() && n > 0.0) || p.point.iter().any(|v| !v.is_finite()) {
+                        return Err(invalid(format!("{table}.plane needs a finite point and a non-zero normal")));
+                    }
+                    p.normal = p.normal.map(|c| c / n);
+                    Some(Geometry::Plane(p))
+                }
+                Some(Geometry::Electrode(e)) => {
+                    positive(path, &format!("{table}.electrode.radius"), e.radius)?;
+                    if !(e.tip_z.is_finite() && e.axis.iter().all(|v| v.is_finite())) {
+                        return Err(invalid(format!("{table}.electrode needs finite axis and tip_z")));
+                    }
+                    Some(Geometry::Electrode(e))
+                }
+                Some(Geometry::Cylinder(c)) => {
+                    positive(path, &format!("{table}.cylinder.radius"), c.radius)?;
+                    Some(Geometry::Cylinder(c))
+                }
+                None => None,
+            };
+            let (sim, real) = elastic(path, &table, &raw.simulation, s.sim_youngs_modulus, s.sim_poisson_ratio, s.youngs_modulus, s.poisson_ratio)?;
+            surfaces.insert(name.clone(), Surface { name: name.clone(), geometry, mesh: s.mesh, sim, real });
+        }
+        let mut meshes = BTreeMap::new();
+        for s in surfaces.values() {
+            if let Some(m) = s.mesh {
+                if let Some(other) = meshes.insert(m, s.name.clone()) {
+                    return Err(invalid(format!("mesh {m} is claimed by both surfaces.{other} and surfaces.{}", s.name)));
+                }
+            }
+        }
+        let report = Report {
+            length_scale: positive(path, "report.length_scale", raw.report.length_scale)?,
+            parallel: positive(path, "report.parallel", raw.report.parallel)?,
+            series: positive(path, "report.series", raw.report.series)?,
+        };
+        let electrode_contact = match raw.network.electrode_contact.as_deref() {
+            None | Some("half") | Some("half_term") => ElectrodeContact::HalfTerm,
+            Some("ideal") => ElectrodeContact::Ideal,
+            Some(o) => return Err(invalid(format!("network.electrode_contact = {o:?}; expected \"half\" or \"ideal\""))),
+        };
+        let deep_overlap = match raw.network.deep_overlap.as_deref() {
+            None | Some("clamp") => DeepOverlapPolicy::Clamp,
+            Some("reject") => DeepOverlapPolicy::Reject,
+            Some(o) => return Err(invalid(format!("network.deep_overlap = {o:?}; expected \"clamp\" or \"reject\""))),
+        };
+        let tol = raw.network.contact_mismatch_tolerance.unwrap_or(0.01);
+        positive(path, "network.contact_mismatch_tolerance", tol)?;
+        let d = raw.dump;
+        Ok(Scene {
+            path: path.to_path_buf(),
+            dump: DumpSpec {
+                dt: d.dt,
+                atoms: d.atoms,
+                pair_contacts: d.pair_contacts,
+                pair_keywords: d.pair_keywords,
+                wall_contacts: d.wall_contacts,
+                wall_keywords: d.wall_keywords,
+            },
+            materials,
+            surfaces,
+            report,
+            network: NetworkSpec { electrode_contact, deep_overlap, contact_mismatch_tolerance: tol },
+            type_material,
+        })
+    }
+
+    /// Index into [`Scene::materials`] of an atom type.
+    pub fn material_of_type(&self, t: u32) -> Option<usize> {
+        self.type_material.get(&t).copied()
+    }
+
+    /// The surface called `name`, or an error listing the scene's surfaces.
+    pub fn surface(&self, name: &str) -> Result<&Surface, String> {
+        self.surfaces.get(name).ok_or_else(|| {
+            let names: Vec<&str> = self.surfaces.keys().map(String::as_str).collect();
+            format!(
+                "{}: no surface named {name:?}; the scene defines {}",
+                self.path.display(),
+                if names.is_empty() { "none".to_string() } else { names.join(", ") }
+            )
+        })
+    }
+
+    /// Overlap correction factor `(Y*_sim / Y*_real)^{2/3}` for a contact between materials
+    /// `a` and `b` (indices into [`Scene::materials`]); 1 when the DEM moduli are unknown.
+    pub fn pair_correction(&self, a: usize, b: usize) -> f64 {
+        let (ma, mb) = (&self.materials[a], &self.materials[b]);
+        match (ma.sim, mb.sim) {
+            (Some(sa), Some(sb)) => overlap_correction_factor(sa, sb, ma.real.unwrap_or(sa), mb.real.unwrap_or(sb)),
+            _ => 1.0,
+        }
+    }
+
+    /// Overlap correction factor for material `m` against `surface` (MODEL.md §2, the wall
+    /// with its own moduli); 1 when a DEM modulus is unknown.
+    pub fn wall_correction(&self, m: usize, surface: &Surface) -> f64 {
+        let mat = &self.materials[m];
+        match (mat.sim, surface.sim) {
+            (Some(sa), Some(sw)) => overlap_correction_factor(sa, sw, mat.real.unwrap_or(sa), surface.real.unwrap_or(sw)),
+            _ => 1.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ISSUE_EXAMPLE: &str = r#"
+[dump]
+dt = 2e-5
+atoms = ["dump*.liggghts"]
+pair_contacts = ["pairs*.local"]
+pair_keywords = ["pos", "id", "force", "contactArea", "delta"]
+wall_contacts = ["walls*.local"]
+wall_keywords = ["pos", "id", "force", "contactArea", "delta"]
+
+[simulation]
+youngs_modulus = 5e6
+poisson_ratio = 0.25
+
+[materials.reductant]
+types = [1]
+conductivity = 5000.0
+youngs_modulus = 400e6
+poisson_ratio = 0.25
+
+[materials.ore]
+types = [2]
+
+[surfaces.electrode]
+electrode = { axis = [2.25, 0.0], tip_z = 0.75, radius = 0.75 }
+mesh = 1
+
+[surfaces.base]
+plane = { point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }
+
+[report]
+length_scale = 2.0
+parallel = 2
+series = 2
+"#;
+
+    fn parse(t: &str) -> Result<Scene, SceneError> {
+        Scene::parse(t, Path::new("scene.toml"))
+    }
+
+    #[test]
+    fn issue_example_parses() {
+        let s = parse(ISSUE_EXAMPLE).unwrap();
+        assert_eq!(s.dump.dt, Some(2e-5));
+        assert_eq!(s.materials.len(), 2);
+        let red = s.material_of_type(1).unwrap();
+        let ore = s.material_of_type(2).unwrap();
+        assert_eq!(s.materials[red].conductivity, Some(5000.0));
+        assert_eq!(s.materials[ore].conductivity, None);
+        assert!((s.pair_correction(red, red) - 0.0539).abs() < 5e-5);
+        assert_eq!(s.pair_correction(ore, ore), 1.0);
+        // The pairwise Y* mixes reductant (400 MPa) and ore (DEM value, 5 MPa).
+        let mixed = s.pair_correction(red, ore);
+        let expect = ((1.0 + 5.0f64 / 400.0) / 2.0).powf(2.0 / 3.0);
+        assert!((mixed - expect).abs() < 1e-14, "{mixed} vs {expect}");
+        assert_eq!(s.report, Report { length_scale: 2.0, parallel: 2.0, series: 2.0 });
+        assert!(s.surface("electrode").unwrap().mesh == Some(1));
+        assert!(s.surface("bath").unwrap_err().contains("defines base, electrode"));
+    }
+
+    #[test]
+    fn misspelt_keys_are_rejected_with_the_expected_ones() {
+        let e = parse(&ISSUE_EXAMPLE.replace("conductivity = 5000.0", "condutivity = 5000.0")).unwrap_err().to_string();
+        assert!(e.contains("unknown field `condutivity`") && e.contains("`conductivity`") && e.contains("line 16"), "{e}");
+        let e = parse("[dumps]\ndt = 1\n").unwrap_err().to_string();
+        assert!(e.contains("unknown field `dumps`"), "{e}");
+    }
+
+    #[test]
+    fn invalid_values() {
+        let e = parse("[materials.a]\ntypes = [1]\nyoungs_modulus = 1e9\n").unwrap_err().to_string();
+        assert!(e.contains("needs the value the DEM used"), "{e}");
+        let e = parse("[materials.a]\ntypes = [1]\n[materials.b]\ntypes = [1]\n").unwrap_err().to_string();
+        assert!(e.contains("atom type 1 is in both"), "{e}");
+        let e = parse("[surfaces.s]\nplane = { point = [0,0,0], normal = [0,0,0] }\n").unwrap_err().to_string();
+        assert!(e.contains("non-zero normal"), "{e}");
+        let e = parse("[materials.a]\ntypes = [1]\nconductivity = -1.0\n").unwrap_err().to_string();
+        assert!(e.contains("materials.a.conductivity must be a positive number"), "{e}");
+        let e = parse("[network]\nelectrode_contact = \"perfect\"\n").unwrap_err().to_string();
+        assert!(e.contains("expected \"half\" or \"ideal\""), "{e}");
+    }
+}
