@@ -1,0 +1,255 @@
+//! The contact network between two electrodes and its reduction to what carries current.
+//!
+//! Architecture invariant: nodes are row indices with conductances already computed; this
+//! crate knows nothing of dumps, materials or geometry. It decides connectivity with
+//! petgraph, merges ideally-attached particles into their electrode, drops components that do
+//! not join the cathode to the anode and dangling trees (which carry no current), and hands
+//! the rest to [`rca_solver`] as a [`GroundedNetwork`].
+
+use petgraph::unionfind::UnionFind;
+use rca_solver::{GroundedNetwork, GroundedNetworkBuilder, Terminal};
+
+/// How a particle is attached to an electrode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Attachment {
+    /// Through a conductance in S.
+    Conductance(f64),
+    /// At the electrode's potential.
+    Ideal,
+}
+
+/// Conductive particles, their contacts and their electrode attachments.
+#[derive(Clone, Debug, Default)]
+pub struct ContactNetwork {
+    /// Number of nodes (rows); nodes without edges are ignored.
+    pub n_nodes: usize,
+    /// `(a, b, g)`: conductance `g` in S between nodes `a ≠ b`.
+    pub edges: Vec<(u32, u32, f64)>,
+    /// Attachments to the cathode (source, 1 V).
+    pub cathode: Vec<(u32, Attachment)>,
+    /// Attachments to the anode (sink, 0 V).
+    pub anode: Vec<(u32, Attachment)>,
+}
+
+/// What reduction found.
+#[derive(Debug)]
+pub enum Reduction {
+    /// No path from cathode to anode: infinite resistance.
+    Open,
+    /// A particle is ideally attached to both electrodes: zero resistance.
+    Short {
+        /// One such node.
+        node: u32,
+    },
+    /// A network to solve.
+    Connected {
+        /// The grounded system.
+        grounded: GroundedNetwork,
+        /// Node (row) of each free unknown, in solver order.
+        nodes: Vec<u32>,
+    },
+}
+
+/// Counts from a reduction, for reporting.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReductionStats {
+    /// Nodes in the component joining the electrodes, before pruning.
+    pub n_component: usize,
+    /// Nodes removed as dangling trees.
+    pub n_dangling: usize,
+    /// Free unknowns passed to the solver.
+    pub n_network: usize,
+}
+
+const CATHODE: usize = 0;
+const ANODE: usize = 1;
+
+impl ContactNetwork {
+    /// Reduces the network to the part that carries current.
+    ///
+    /// Edges must have positive finite conductance; this is checked again by the solver.
+    pub fn reduce(&self) -> (Reduction, ReductionStats) {
+        let n = self.n_nodes;
+        // Graph nodes: 0 = cathode, 1 = anode, 2 + k = row k.
+        let g_of = |row: u32| row as usize + 2;
+        // Ideal attachments map rows onto the electrode node.
+        let mut merged: Vec<usize> = (0..n + 2).collect();
+        let mut ideal = vec![[false; 2]; n];
+        for (t, list) in [&self.cathode, &self.anode].into_iter().enumerate() {
+            for &(row, a) in list {
+                if a == Attachment::Ideal {
+                    ideal[row as usize][t] = true;
+                    merged[g_of(row)] = t;
+                }
+            }
+        }
+        if let Some(node) = ideal.iter().position(|f| f[0] && f[1]) {
+            return (Reduction::Short { node: node as u32 }, ReductionStats::default());
+        }
+        // All edges in graph-node space, electrodes included, parallel edges merged.
+        let mut all: Vec<(usize, usize, f64)> = Vec::with_capacity(self.edges.len() + self.cathode.len() + self.anode.len());
+        for &(a, b, g) in &self.edges {
+            all.push((merged[g_of(a)], merged[g_of(b)], g));
+        }
+        for (t, list) in [&self.cathode, &self.anode].into_iter().enumerate() {
+            for &(row, a) in list {
+                if let Attachment::Conductance(g) = a {
+                    all.push((merged[g_of(row)], t, g));
+                }
+            }
+        }
+        let mut edges: Vec<(usize, usize, f64)> = all
+            .into_iter()
+            .filter(|&(a, b, _)| a != b)
+            .map(|(a, b, g)| if a < b { (a, b, g) } else { (b, a, g) })
+            .collect();
+        edges.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+        let mut dedup: Vec<(usize, usize, f64)> = Vec::with_capacity(edges.len());
+        for e in edges {
+            match dedup.last_mut() {
+                Some(last) if last.0 == e.0 && last.1 == e.1 => last.2 += e.2,
+                _ => dedup.push(e),
+            }
+        }
+        let edges = dedup;
+
+        let mut uf = UnionFind::<usize>::new(n + 2);
+        for &(a, b, _) in &edges {
+            uf.union(a, b);
+        }
+        if !uf.equiv(CATHODE, ANODE) {
+            return (Reduction::Open, ReductionStats::default());
+        }
+        let root = uf.find(CATHODE);
+        let mut alive: Vec<bool> = (0..n + 2).map(|v| v >= 2 && merged[v] == v && uf.find(v) == root).collect();
+        let n_component = alive.iter().filter(|&&a| a).count();
+
+        // Dangling trees: repeatedly drop free nodes with at most one neighbour.
+        let mut adj_start = vec![0usize; n + 3];
+        for &(a, b, _) in &edges {
+            adj_start[a + 1] += 1;
+            adj_start[b + 1] += 1;
+        }
+        for v in 0..n + 2 {
+            adj_start[v + 1] += adj_start[v];
+        }
+        let mut adj = vec![0usize; adj_start[n + 2]];
+        let mut fill = adj_start.clone();
+        for &(a, b, _) in &edges {
+            adj[fill[a]] = b;
+            fill[a] += 1;
+            adj[fill[b]] = a;
+            fill[b] += 1;
+        }
+        let mut degree: Vec<usize> = (0..n + 2).map(|v| adj_start[v + 1] - adj_start[v]).collect();
+        let mut stack: Vec<usize> = (2..n + 2).filter(|&v| alive[v] && degree[v] <= 1).collect();
+        let mut n_dangling = 0;
+        while let Some(v) = stack.pop() {
+            if !alive[v] {
+                continue;
+            }
+            alive[v] = false;
+            n_dangling += 1;
+            for &w in &adj[adj_start[v]..adj_start[v + 1]] {
+                if w >= 2 && alive[w] {
+                    degree[w] -= 1;
+                    if degree[w] <= 1 {
+                        stack.push(w);
+                    }
+                }
+            }
+        }
+
+        let mut index = vec![u32::MAX; n + 2];
+        let mut nodes = Vec::new();
+        for v in 2..n + 2 {
+            if alive[v] {
+                index[v] = nodes.len() as u32;
+                nodes.push((v - 2) as u32);
+            }
+        }
+        let mut b: GroundedNetworkBuilder = GroundedNetwork::builder(nodes.len());
+        for &(x, y, g) in &edges {
+            match (x, y) {
+                (CATHODE, ANODE) => {
+                    b.direct(g);
+                }
+                (t @ (CATHODE | ANODE), v) | (v, t @ (CATHODE | ANODE)) => {
+                    if alive[v] {
+                        let term = if t == CATHODE { Terminal::Source } else { Terminal::Sink };
+                        b.terminal_edge(index[v] as usize, term, g);
+                    }
+                }
+                (v, w) => {
+                    if alive[v] && alive[w] {
+                        b.edge(index[v] as usize, index[w] as usize, g);
+                    }
+                }
+            }
+        }
+        let stats = ReductionStats { n_component, n_dangling, n_network: nodes.len() };
+        match b.build() {
+            Ok(grounded) => (Reduction::Connected { grounded, nodes }, stats),
+            // Pruning keeps the cathode–anode component connected, so this cannot be a floating
+            // node; a bad conductance is reported by the caller's own checks first.
+            Err(_) => (Reduction::Open, stats),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rca_solver::SolveOptions;
+
+    fn resistance(net: &ContactNetwork) -> (Option<f64>, ReductionStats) {
+        let (r, s) = net.reduce();
+        match r {
+            Reduction::Open => (None, s),
+            Reduction::Short { .. } => (Some(0.0), s),
+            Reduction::Connected { grounded, .. } => (Some(grounded.solve(&SolveOptions::default()).unwrap().resistance_ohm), s),
+        }
+    }
+
+    #[test]
+    fn chain_with_dangling_tree_and_floating_cluster() {
+        // cathode –1S– 0 –1S– 1 –1S– anode; 2–3 hang off node 1 (dangling); 4–5 float.
+        let net = ContactNetwork {
+            n_nodes: 6,
+            edges: vec![(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0), (4, 5, 1.0)],
+            cathode: vec![(0, Attachment::Conductance(1.0))],
+            anode: vec![(1, Attachment::Conductance(1.0))],
+        };
+        let (r, s) = resistance(&net);
+        assert!((r.unwrap() - 3.0).abs() < 1e-15);
+        assert_eq!(s, ReductionStats { n_component: 4, n_dangling: 2, n_network: 2 });
+    }
+
+    #[test]
+    fn open_short_and_ideal() {
+        let mut net = ContactNetwork {
+            n_nodes: 3,
+            edges: vec![(0, 1, 2.0)],
+            cathode: vec![(0, Attachment::Conductance(1.0))],
+            anode: vec![(2, Attachment::Conductance(1.0))],
+        };
+        assert_eq!(resistance(&net).0, None);
+        net.edges.push((1, 2, 2.0));
+        assert!((resistance(&net).0.unwrap() - 3.0).abs() < 1e-15);
+        // Ideal attachments remove the terminal resistances: 0.5 + 0.5.
+        net.cathode[0].1 = Attachment::Ideal;
+        net.anode[0].1 = Attachment::Ideal;
+        assert!((resistance(&net).0.unwrap() - 1.0).abs() < 1e-15);
+        // A particle touching both electrodes ideally shorts them.
+        net.anode.push((0, Attachment::Ideal));
+        assert!(matches!(net.reduce().0, Reduction::Short { node: 0 }));
+        // Touching both through half-terms: the two in series, in parallel with the rest.
+        let both = ContactNetwork {
+            n_nodes: 1,
+            edges: vec![],
+            cathode: vec![(0, Attachment::Conductance(1.0))],
+            anode: vec![(0, Attachment::Conductance(1.0))],
+        };
+        assert!((resistance(&both).0.unwrap() - 2.0).abs() < 1e-15);
+    }
+}
