@@ -34,7 +34,10 @@ pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairC
     if subset.len() < 2 {
         return Vec::new();
     }
-    let r_max = subset.iter().map(|&k| radius[k as usize]).fold(0.0f64, f64::max);
+    let r_max = subset
+        .iter()
+        .map(|&k| radius[k as usize])
+        .fold(0.0f64, f64::max);
     let cell = 2.0 * r_max;
     let mut lo = [f64::INFINITY; 3];
     for &k in subset {
@@ -42,9 +45,8 @@ pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairC
             lo[d] = lo[d].min(pos[k as usize][d]);
         }
     }
-    let key = |p: &[f64; 3]| -> [i64; 3] {
-        [0, 1, 2].map(|d| ((p[d] - lo[d]) / cell).floor() as i64)
-    };
+    let key =
+        |p: &[f64; 3]| -> [i64; 3] { [0, 1, 2].map(|d| ((p[d] - lo[d]) / cell).floor() as i64) };
     let mut cells: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(subset.len());
     for &k in subset {
         cells.entry(key(&pos[k as usize])).or_default().push(k);
@@ -57,13 +59,17 @@ pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairC
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    let Some(members) = cells.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else { continue };
+                    let Some(members) = cells.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
+                        continue;
+                    };
                     for &b in members {
                         if b <= a {
                             continue;
                         }
                         let pb = pos[b as usize];
-                        let d2 = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2);
+                        let d2 = (pa[0] - pb[0]).powi(2)
+                            + (pa[1] - pb[1]).powi(2)
+                            + (pa[2] - pb[2]).powi(2);
                         let sum = ra + radius[b as usize];
                         if d2 < sum * sum {
                             let delta = sum - d2.sqrt();
@@ -81,7 +87,12 @@ pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairC
 }
 
 /// Particles of `subset` within their radius of `geometry`, in subset order.
-pub fn find_surface_contacts(geometry: &Geometry, pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<SurfaceContact> {
+pub fn find_surface_contacts(
+    geometry: &Geometry,
+    pos: &[[f64; 3]],
+    radius: &[f64],
+    subset: &[u32],
+) -> Vec<SurfaceContact> {
     subset
         .iter()
         .filter_map(|&k| {
@@ -109,7 +120,15 @@ mod tests {
     fn cell_list_matches_brute_force_on_a_polydisperse_cloud() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(7);
         let n = 2000;
-        let pos: Vec<[f64; 3]> = (0..n).map(|_| [rng.random::<f64>(), rng.random::<f64>(), 1e3 + rng.random::<f64>()]).collect();
+        let pos: Vec<[f64; 3]> = (0..n)
+            .map(|_| {
+                [
+                    rng.random::<f64>(),
+                    rng.random::<f64>(),
+                    1e3 + rng.random::<f64>(),
+                ]
+            })
+            .collect();
         let radius: Vec<f64> = (0..n).map(|_| 0.01 + 0.04 * rng.random::<f64>()).collect();
         let subset: Vec<u32> = (0..n as u32).filter(|k| k % 3 != 0).collect();
         let fast = find_pairs(&pos, &radius, &subset);
@@ -117,7 +136,9 @@ mod tests {
         for (x, &a) in subset.iter().enumerate() {
             for &b in &subset[x + 1..] {
                 let (pa, pb) = (pos[a as usize], pos[b as usize]);
-                let d = ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2)).sqrt();
+                let d =
+                    ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2))
+                        .sqrt();
                 let delta = radius[a as usize] + radius[b as usize] - d;
                 if delta > 0.0 {
                     slow.push((a, b));
@@ -135,6 +156,12 @@ mod tests {
             SurfaceContact { i: 2, delta: 1e-5 },
             SurfaceContact { i: 4, delta: 3e-4 },
         ];
-        assert_eq!(deepest_per_particle(rows), [SurfaceContact { i: 2, delta: 1e-5 }, SurfaceContact { i: 4, delta: 3e-4 }]);
+        assert_eq!(
+            deepest_per_particle(rows),
+            [
+                SurfaceContact { i: 2, delta: 1e-5 },
+                SurfaceContact { i: 4, delta: 3e-4 }
+            ]
+        );
     }
 }

@@ -42,6 +42,16 @@ pub enum DumpError {
         /// Complete rows present.
         found: usize,
     },
+    /// The data ends inside a frame header.
+    #[error("{}:{line}: the file ends inside a frame header (expected {expected})", path.display())]
+    TruncatedHeader {
+        /// File being read.
+        path: PathBuf,
+        /// Line where more was expected.
+        line: usize,
+        /// What was expected.
+        expected: String,
+    },
     /// Frame-level inconsistency (duplicate ids, frames out of order, …).
     #[error("{}: timestep {timestep}: {msg}", path.display())]
     Frame {
@@ -56,11 +66,19 @@ pub enum DumpError {
 
 impl DumpError {
     pub(crate) fn syntax(path: &std::path::Path, line: usize, msg: impl Into<String>) -> Self {
-        DumpError::Syntax { path: path.to_path_buf(), line, msg: msg.into() }
+        DumpError::Syntax {
+            path: path.to_path_buf(),
+            line,
+            msg: msg.into(),
+        }
     }
 
-    /// True for [`DumpError::Truncated`].
+    /// True when the data simply stops early ([`DumpError::Truncated`] or
+    /// [`DumpError::TruncatedHeader`]), as in a file still being written.
     pub fn is_truncated(&self) -> bool {
-        matches!(self, DumpError::Truncated { .. })
+        matches!(
+            self,
+            DumpError::Truncated { .. } | DumpError::TruncatedHeader { .. }
+        )
     }
 }

@@ -71,7 +71,10 @@ pub struct Header {
 type Res<'a, T> = IResult<&'a [u8], T>;
 
 fn uint(input: &[u8]) -> Res<'_, u64> {
-    map_res(digit1, |d: &[u8]| std::str::from_utf8(d).unwrap_or("x").parse::<u64>()).parse(input)
+    map_res(digit1, |d: &[u8]| {
+        std::str::from_utf8(d).unwrap_or("x").parse::<u64>()
+    })
+    .parse(input)
 }
 
 fn token(input: &[u8]) -> Res<'_, &[u8]> {
@@ -87,8 +90,11 @@ fn int_line(input: &[u8]) -> Res<'_, u64> {
 }
 
 fn floats_line(input: &[u8]) -> Res<'_, Vec<f64>> {
-    all_consuming(preceded(space0, terminated(separated_list1(space1, double), space0)))
-        .parse(input)
+    all_consuming(preceded(
+        space0,
+        terminated(separated_list1(space1, double), space0),
+    ))
+    .parse(input)
 }
 
 /// Splits `bytes` into lines, yielding (line without `\n`/`\r`, offset after it).
@@ -126,14 +132,22 @@ pub(crate) fn parse_header(
     let mut lines = Lines { bytes, pos: 0 };
     let mut n = 0usize;
     let mut next = |what: &str| -> Result<(&[u8], usize), DumpError> {
-        let l = lines.next_line().ok_or_else(|| {
-            DumpError::syntax(path, first_line + n, format!("file ends inside a frame header, expected {what}"))
-        })?;
+        let l = lines
+            .next_line()
+            .ok_or_else(|| DumpError::TruncatedHeader {
+                path: path.to_path_buf(),
+                line: first_line + n,
+                expected: what.to_string(),
+            })?;
         n += 1;
         Ok((l, first_line + n - 1))
     };
     let err = |line: usize, expected: &str, got: &[u8]| {
-        DumpError::syntax(path, line, format!("expected {expected}, found {:?}", lossy(got)))
+        DumpError::syntax(
+            path,
+            line,
+            format!("expected {expected}, found {:?}", lossy(got)),
+        )
     };
 
     let (l, ln) = next("ITEM: TIMESTEP")?;
@@ -141,7 +155,9 @@ pub(crate) fn parse_header(
         return Err(err(ln, "`ITEM: TIMESTEP`", l));
     }
     let (l, ln) = next("the timestep")?;
-    let timestep = int_line(l).map(|(_, v)| v).map_err(|_| err(ln, "a timestep (integer)", l))?;
+    let timestep = int_line(l)
+        .map(|(_, v)| v)
+        .map_err(|_| err(ln, "a timestep (integer)", l))?;
 
     let (mut l, mut ln) = next("ITEM: NUMBER OF …")?;
     let mut label = None;
@@ -154,17 +170,31 @@ pub(crate) fn parse_header(
         preceded(tag(&b"ITEM: NUMBER OF "[..]), take_till(|c| c == b'\r')).parse(l);
     let count_what = match count_what {
         Ok((_, w)) => w.trim_ascii(),
-        Err(_) => return Err(err(ln, "`ITEM: NUMBER OF ATOMS` or `ITEM: NUMBER OF ENTRIES`", l)),
+        Err(_) => {
+            return Err(err(
+                ln,
+                "`ITEM: NUMBER OF ATOMS` or `ITEM: NUMBER OF ENTRIES`",
+                l,
+            ));
+        }
     };
-    let kind = if count_what == b"ATOMS" { DumpKind::Atoms } else { DumpKind::Local };
+    let kind = if count_what == b"ATOMS" {
+        DumpKind::Atoms
+    } else {
+        DumpKind::Local
+    };
     let (l, ln) = next("the number of rows")?;
-    let n_rows = int_line(l).map(|(_, v)| v).map_err(|_| err(ln, "a row count (integer)", l))?;
-    let n_rows = usize::try_from(n_rows).map_err(|_| err(ln, "a row count that fits in memory", l))?;
+    let n_rows = int_line(l)
+        .map(|(_, v)| v)
+        .map_err(|_| err(ln, "a row count (integer)", l))?;
+    let n_rows =
+        usize::try_from(n_rows).map_err(|_| err(ln, "a row count that fits in memory", l))?;
 
     let (l, ln) = next("ITEM: BOX BOUNDS")?;
-    let flags: Res<'_, Vec<&[u8]>> = preceded(tag(&b"ITEM: BOX BOUNDS"[..]), preceded(space0, opt(words)))
-        .map(|w| w.unwrap_or_default())
-        .parse(l);
+    let flags: Res<'_, Vec<&[u8]>> =
+        preceded(tag(&b"ITEM: BOX BOUNDS"[..]), preceded(space0, opt(words)))
+            .map(|w| w.unwrap_or_default())
+            .parse(l);
     let mut flags: Vec<String> = match flags {
         Ok((_, w)) => w.into_iter().filter(|w| !w.is_empty()).map(lossy).collect(),
         Err(_) => return Err(err(ln, "`ITEM: BOX BOUNDS …`", l)),
@@ -177,7 +207,9 @@ pub(crate) fn parse_header(
     let mut tilt = [0.0; 3];
     for axis in 0..3 {
         let (l, ln) = next("box bounds")?;
-        let v = floats_line(l).map(|(_, v)| v).map_err(|_| err(ln, "box bounds `lo hi`", l))?;
+        let v = floats_line(l)
+            .map(|(_, v)| v)
+            .map_err(|_| err(ln, "box bounds `lo hi`", l))?;
         let want = if triclinic { 3 } else { 2 };
         if v.len() != want {
             return Err(err(ln, &format!("{want} numbers of box bounds"), l));
@@ -189,11 +221,8 @@ pub(crate) fn parse_header(
     }
 
     let (l, ln) = next("ITEM: ATOMS … or ITEM: ENTRIES …")?;
-    let cols: Res<'_, (&[u8], Vec<&[u8]>)> = preceded(
-        tag(&b"ITEM: "[..]),
-        (terminated(token, space1), words),
-    )
-    .parse(l);
+    let cols: Res<'_, (&[u8], Vec<&[u8]>)> =
+        preceded(tag(&b"ITEM: "[..]), (terminated(token, space1), words)).parse(l);
     let columns: Vec<String> = match cols {
         Ok((_, (item, w))) => {
             if kind == DumpKind::Atoms && item != b"ATOMS" {
@@ -201,14 +230,24 @@ pub(crate) fn parse_header(
             }
             w.into_iter().filter(|w| !w.is_empty()).map(lossy).collect()
         }
-        Err(_) => return Err(err(ln, "`ITEM: ATOMS` or `ITEM: ENTRIES` followed by column names", l)),
+        Err(_) => {
+            return Err(err(
+                ln,
+                "`ITEM: ATOMS` or `ITEM: ENTRIES` followed by column names",
+                l,
+            ));
+        }
     };
     Ok(Header {
         timestep,
         label,
         kind,
         n_rows,
-        box_bounds: BoxBounds { flags, bounds, tilt: triclinic.then_some(tilt) },
+        box_bounds: BoxBounds {
+            flags,
+            bounds,
+            tilt: triclinic.then_some(tilt),
+        },
         columns,
         data_offset: lines.pos,
         header_lines: n,
@@ -246,10 +285,15 @@ mod tests {
     #[test]
     fn errors_name_the_line() {
         let text = b"ITEM: TIMESTEP\nabc\n";
-        let e = parse_header(text, Path::new("dump.x"), 10).unwrap_err().to_string();
+        let e = parse_header(text, Path::new("dump.x"), 10)
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("dump.x:11: expected a timestep"), "{e}");
-        let text = b"ITEM: TIMESTEP\n1\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 x\n";
-        let e = parse_header(text, Path::new("d"), 1).unwrap_err().to_string();
+        let text =
+            b"ITEM: TIMESTEP\n1\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 x\n";
+        let e = parse_header(text, Path::new("d"), 1)
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("d:7: expected box bounds"), "{e}");
     }
 }

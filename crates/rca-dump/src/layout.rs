@@ -22,11 +22,25 @@ pub enum LocalSource {
 }
 
 /// Keywords of `compute pair/gran/local` when the deck gives none (25 columns).
-pub const DEFAULT_PAIR_KEYWORDS: &[&str] =
-    &["pos", "vel", "id", "force", "torque", "history", "contactArea"];
+pub const DEFAULT_PAIR_KEYWORDS: &[&str] = &[
+    "pos",
+    "vel",
+    "id",
+    "force",
+    "torque",
+    "history",
+    "contactArea",
+];
 /// Keywords of `compute wall/gran/local` when the deck gives none.
-pub const DEFAULT_WALL_KEYWORDS: &[&str] =
-    &["pos", "vel", "id", "force", "torque", "history", "contactArea"];
+pub const DEFAULT_WALL_KEYWORDS: &[&str] = &[
+    "pos",
+    "vel",
+    "id",
+    "force",
+    "torque",
+    "history",
+    "contactArea",
+];
 
 const ORDER: &[(&str, usize)] = &[
     ("pos", 6),
@@ -66,13 +80,19 @@ impl LocalLayout {
     ///
     /// Errors name the unknown or duplicated keyword, or say that `id` is missing (without
     /// it a row cannot be tied to particles).
-    pub fn from_keywords<S: AsRef<str>>(source: LocalSource, keywords: &[S]) -> Result<Self, String> {
+    pub fn from_keywords<S: AsRef<str>>(
+        source: LocalSource,
+        keywords: &[S],
+    ) -> Result<Self, String> {
         let mut seen = vec![false; ORDER.len()];
         for k in keywords {
             let k = k.as_ref();
             let Some(pos) = ORDER.iter().position(|(name, _)| *name == k) else {
                 let names: Vec<&str> = ORDER.iter().map(|(n, _)| *n).collect();
-                return Err(format!("unknown keyword {k:?}; LIGGGHTS knows {}", names.join(", ")));
+                return Err(format!(
+                    "unknown keyword {k:?}; LIGGGHTS knows {}",
+                    names.join(", ")
+                ));
             };
             if seen[pos] {
                 return Err(format!("keyword {k:?} given twice"));
@@ -87,13 +107,26 @@ impl LocalLayout {
                 col += width;
             }
         }
-        let id = start[2].ok_or("keyword \"id\" is required: without it rows cannot be tied to particles")?;
+        let id = start[2]
+            .ok_or("keyword \"id\" is required: without it rows cannot be tied to particles")?;
         let ids = match source {
             LocalSource::Pair => [id, id + 1],
             LocalSource::Wall => [id, id + 2],
         };
-        let pos = start[0].map(|p| if source == LocalSource::Wall { p + 3 } else { p });
-        Ok(LocalLayout { source, width: col, ids, delta: start[11], pos })
+        let pos = start[0].map(|p| {
+            if source == LocalSource::Wall {
+                p + 3
+            } else {
+                p
+            }
+        });
+        Ok(LocalLayout {
+            source,
+            width: col,
+            ids,
+            delta: start[11],
+            pos,
+        })
     }
 }
 
@@ -105,19 +138,41 @@ mod tests {
     fn measured_layouts() {
         // LIGGGHTS.md §2b: pos id force contactArea delta → 14 columns:
         // xi yi zi xj yj zj id_i id_j periodic fx fy fz contactArea delta.
-        let l = LocalLayout::from_keywords(LocalSource::Pair, &["delta", "pos", "id", "force", "contactArea"]).unwrap();
-        assert_eq!((l.width, l.ids, l.delta, l.pos), (14, [6, 7], Some(13), Some(0)));
+        let l = LocalLayout::from_keywords(
+            LocalSource::Pair,
+            &["delta", "pos", "id", "force", "contactArea"],
+        )
+        .unwrap();
+        assert_eq!(
+            (l.width, l.ids, l.delta, l.pos),
+            (14, [6, 7], Some(13), Some(0))
+        );
         // §2c: cx cy cz px py pz mesh tri pid fx fy fz area delta.
-        let w = LocalLayout::from_keywords(LocalSource::Wall, &["pos", "id", "force", "contactArea", "delta"]).unwrap();
-        assert_eq!((w.width, w.ids, w.delta, w.pos), (14, [6, 8], Some(13), Some(3)));
+        let w = LocalLayout::from_keywords(
+            LocalSource::Wall,
+            &["pos", "id", "force", "contactArea", "delta"],
+        )
+        .unwrap();
+        assert_eq!(
+            (w.width, w.ids, w.delta, w.pos),
+            (14, [6, 8], Some(13), Some(3))
+        );
         let d = LocalLayout::from_keywords(LocalSource::Pair, DEFAULT_PAIR_KEYWORDS).unwrap();
         assert_eq!((d.width, d.delta), (25, None));
     }
 
     #[test]
     fn bad_keywords() {
-        assert!(LocalLayout::from_keywords(LocalSource::Pair, &["pos", "idd"]).unwrap_err().contains("\"idd\""));
-        assert!(LocalLayout::from_keywords(LocalSource::Pair, &["pos"]).unwrap_err().contains("\"id\""));
+        assert!(
+            LocalLayout::from_keywords(LocalSource::Pair, &["pos", "idd"])
+                .unwrap_err()
+                .contains("\"idd\"")
+        );
+        assert!(
+            LocalLayout::from_keywords(LocalSource::Pair, &["pos"])
+                .unwrap_err()
+                .contains("\"id\"")
+        );
         assert!(LocalLayout::from_keywords(LocalSource::Pair, &["id", "id"]).is_err());
     }
 }

@@ -17,9 +17,9 @@ mod series;
 
 pub use error::DumpError;
 pub use header::{BoxBounds, DumpKind, Header};
-pub use layout::{LocalLayout, LocalSource, DEFAULT_PAIR_KEYWORDS, DEFAULT_WALL_KEYWORDS};
+pub use layout::{DEFAULT_PAIR_KEYWORDS, DEFAULT_WALL_KEYWORDS, LocalLayout, LocalSource};
 pub use parse::{
-    parse_atoms, parse_pairs, parse_walls, AtomColumns, AtomFrame, IdIndex, PairFrame, WallFrame,
+    AtomColumns, AtomFrame, IdIndex, PairFrame, WallFrame, parse_atoms, parse_pairs, parse_walls,
 };
 pub use reader::{FrameReader, RawFrame};
-pub use series::{sniff_header, sniff_kind, DumpSeries};
+pub use series::{DumpSeries, sniff_header, sniff_kind};

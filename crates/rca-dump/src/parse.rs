@@ -4,7 +4,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use crate::header::{parse_header, BoxBounds, DumpKind, Header};
+use crate::header::{BoxBounds, DumpKind, Header, parse_header};
 use crate::layout::{LocalLayout, LocalSource};
 use crate::number::{parse_f64, parse_id, split_row};
 use crate::{DumpError, RawFrame};
@@ -41,13 +41,24 @@ impl AtomColumns {
         };
         let id = need(&["id"])?;
         let kind = need(&["type"])?;
-        let pos = [need(&["x", "xu"])?, need(&["y", "yu"])?, need(&["z", "zu"])?];
+        let pos = [
+            need(&["x", "xu"])?,
+            need(&["y", "yu"])?,
+            need(&["z", "zu"])?,
+        ];
         let (radius, is_diameter) = match (at(&["radius"]), at(&["diameter"])) {
             (Some(r), _) => (r, false),
             (None, Some(d)) => (d, true),
             (None, None) => return Err(need(&["radius"]).unwrap_err()),
         };
-        Ok(AtomColumns { width: columns.len(), id, kind, pos, radius, is_diameter })
+        Ok(AtomColumns {
+            width: columns.len(),
+            id,
+            kind,
+            pos,
+            radius,
+            is_diameter,
+        })
     }
 }
 
@@ -69,7 +80,10 @@ impl IdIndex {
     /// Builds the index; `Err((id, first_row, second_row))` on a duplicate id.
     pub fn build(ids: &[u64]) -> Result<Self, (u64, usize, usize)> {
         let (Some(&min), Some(&max)) = (ids.iter().min(), ids.iter().max()) else {
-            return Ok(IdIndex::Dense { offset: 0, slots: Vec::new() });
+            return Ok(IdIndex::Dense {
+                offset: 0,
+                slots: Vec::new(),
+            });
         };
         let span = max - min + 1;
         if span <= 4 * ids.len() as u64 + 1024 {
@@ -170,10 +184,20 @@ fn header_of(raw: &RawFrame, want: DumpKind) -> Result<Header, DumpError> {
     let h = parse_header(&raw.bytes, &raw.path, raw.first_line)?;
     if h.kind != want {
         let (w, g) = match want {
-            DumpKind::Atoms => ("a dump custom of atoms (`ITEM: NUMBER OF ATOMS`)", "a dump local"),
-            DumpKind::Local => ("a dump local (`ITEM: NUMBER OF ENTRIES`)", "a dump custom of atoms"),
+            DumpKind::Atoms => (
+                "a dump custom of atoms (`ITEM: NUMBER OF ATOMS`)",
+                "a dump local",
+            ),
+            DumpKind::Local => (
+                "a dump local (`ITEM: NUMBER OF ENTRIES`)",
+                "a dump custom of atoms",
+            ),
         };
-        return Err(DumpError::syntax(&raw.path, raw.first_line + 2, format!("expected {w}, found {g}")));
+        return Err(DumpError::syntax(
+            &raw.path,
+            raw.first_line + 2,
+            format!("expected {w}, found {g}"),
+        ));
     }
     Ok(h)
 }
@@ -213,26 +237,45 @@ fn for_rows<'a>(
                 return Err(truncated());
             }
             if n == 0 {
-                return Err(DumpError::syntax(&raw.path, line_no, format!(
-                    "blank line where row {} of {} was expected", row + 1, h.n_rows)));
+                return Err(DumpError::syntax(
+                    &raw.path,
+                    line_no,
+                    format!(
+                        "blank line where row {} of {} was expected",
+                        row + 1,
+                        h.n_rows
+                    ),
+                ));
             }
-            return Err(DumpError::syntax(&raw.path, line_no, format!(
-                "expected {width} columns, found {n}")));
+            return Err(DumpError::syntax(
+                &raw.path,
+                line_no,
+                format!("expected {width} columns, found {n}"),
+            ));
         }
         f(row, line_no, &toks)?;
     }
     let rest = bytes.get(pos..).unwrap_or(&[]);
     if let Some(extra) = rest.iter().position(|c| !c.is_ascii_whitespace()) {
         let line = data_line + h.n_rows + memchr::memchr_iter(b'\n', &rest[..extra]).count();
-        return Err(DumpError::syntax(&raw.path, line, format!(
-            "more rows than the {} the header announces", h.n_rows)));
+        return Err(DumpError::syntax(
+            &raw.path,
+            line,
+            format!("more rows than the {} the header announces", h.n_rows),
+        ));
     }
     Ok(())
 }
 
 fn bad_number(raw: &RawFrame, line: usize, what: &str, tok: &[u8]) -> DumpError {
-    DumpError::syntax(&raw.path, line, format!(
-        "expected {what} (a finite number), found {:?}", String::from_utf8_lossy(tok)))
+    DumpError::syntax(
+        &raw.path,
+        line,
+        format!(
+            "expected {what} (a finite number), found {:?}",
+            String::from_utf8_lossy(tok)
+        ),
+    )
 }
 
 /// Parses a `dump custom` frame, keeping id, type, position and radius.
@@ -250,18 +293,43 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
     let scale = if cols.is_diameter { 0.5 } else { 1.0 };
     for_rows(raw, &h, cols.width, |_, line, t| {
         let id = parse_id(t[cols.id]).map_err(|e| {
-            DumpError::syntax(&raw.path, line, format!("{}, found {:?}", e.explain(), String::from_utf8_lossy(t[cols.id])))
+            DumpError::syntax(
+                &raw.path,
+                line,
+                format!(
+                    "{}, found {:?}",
+                    e.explain(),
+                    String::from_utf8_lossy(t[cols.id])
+                ),
+            )
         })?;
-        let ty = parse_id(t[cols.kind]).ok().and_then(|v| u32::try_from(v).ok()).ok_or_else(|| {
-            DumpError::syntax(&raw.path, line, format!("expected an atom type, found {:?}", String::from_utf8_lossy(t[cols.kind])))
-        })?;
+        let ty = parse_id(t[cols.kind])
+            .ok()
+            .and_then(|v| u32::try_from(v).ok())
+            .ok_or_else(|| {
+                DumpError::syntax(
+                    &raw.path,
+                    line,
+                    format!(
+                        "expected an atom type, found {:?}",
+                        String::from_utf8_lossy(t[cols.kind])
+                    ),
+                )
+            })?;
         let mut p = [0.0; 3];
         for (k, name) in ["x", "y", "z"].iter().enumerate() {
-            p[k] = parse_f64(t[cols.pos[k]]).ok_or_else(|| bad_number(raw, line, name, t[cols.pos[k]]))?;
+            p[k] = parse_f64(t[cols.pos[k]])
+                .ok_or_else(|| bad_number(raw, line, name, t[cols.pos[k]]))?;
         }
-        let r = parse_f64(t[cols.radius]).ok_or_else(|| bad_number(raw, line, "the radius", t[cols.radius]))? * scale;
+        let r = parse_f64(t[cols.radius])
+            .ok_or_else(|| bad_number(raw, line, "the radius", t[cols.radius]))?
+            * scale;
         if r <= 0.0 {
-            return Err(DumpError::syntax(&raw.path, line, format!("particle {id} has radius {r} m; radii must be positive")));
+            return Err(DumpError::syntax(
+                &raw.path,
+                line,
+                format!("particle {id} has radius {r} m; radii must be positive"),
+            ));
         }
         ids.push(id);
         types.push(ty);
@@ -271,9 +339,26 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
     })?;
     let data_line = raw.first_line + h.header_lines;
     let index = IdIndex::build(&ids).map_err(|(id, a, b)| {
-        DumpError::syntax(&raw.path, data_line + b, format!("duplicate particle id {id} (first on line {})", data_line + a))
+        DumpError::syntax(
+            &raw.path,
+            data_line + b,
+            format!(
+                "duplicate particle id {id} (first on line {})",
+                data_line + a
+            ),
+        )
     })?;
-    Ok(AtomFrame { path: raw.path.clone(), data_line, timestep: h.timestep, box_bounds: h.box_bounds, ids, types, pos, radius, index })
+    Ok(AtomFrame {
+        path: raw.path.clone(),
+        data_line,
+        timestep: h.timestep,
+        box_bounds: h.box_bounds,
+        ids,
+        types,
+        pos,
+        radius,
+        index,
+    })
 }
 
 struct LocalRows {
@@ -283,16 +368,26 @@ struct LocalRows {
     pos: Option<Vec<[f64; 6]>>,
 }
 
-fn parse_local(raw: &RawFrame, layout: &LocalLayout, want_pos: bool) -> Result<LocalRows, DumpError> {
+fn parse_local(
+    raw: &RawFrame,
+    layout: &LocalLayout,
+    want_pos: bool,
+) -> Result<LocalRows, DumpError> {
     let h = header_of(raw, DumpKind::Local)?;
     if h.columns.len() != layout.width {
         let what = match layout.source {
             LocalSource::Pair => "pair_keywords",
             LocalSource::Wall => "wall_keywords",
         };
-        return Err(DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, format!(
-            "the dump has {} columns but the scene's {what} give {}; list the keywords the deck passed to the compute",
-            h.columns.len(), layout.width)));
+        return Err(DumpError::syntax(
+            &raw.path,
+            raw.first_line + h.header_lines - 1,
+            format!(
+                "the dump has {} columns but the scene's {what} give {}; list the keywords the deck passed to the compute",
+                h.columns.len(),
+                layout.width
+            ),
+        ));
     }
     let n = h.n_rows;
     let mut ids = [Vec::with_capacity(n), Vec::with_capacity(n)];
@@ -302,7 +397,16 @@ fn parse_local(raw: &RawFrame, layout: &LocalLayout, want_pos: bool) -> Result<L
         for k in 0..2 {
             let tok = t[layout.ids[k]];
             let v = parse_id(tok).map_err(|e| {
-                DumpError::syntax(&raw.path, line, format!("column {}: {}, found {:?}", layout.ids[k] + 1, e.explain(), String::from_utf8_lossy(tok)))
+                DumpError::syntax(
+                    &raw.path,
+                    line,
+                    format!(
+                        "column {}: {}, found {:?}",
+                        layout.ids[k] + 1,
+                        e.explain(),
+                        String::from_utf8_lossy(tok)
+                    ),
+                )
             })?;
             ids[k].push(v);
         }
@@ -311,9 +415,14 @@ fn parse_local(raw: &RawFrame, layout: &LocalLayout, want_pos: bool) -> Result<L
         }
         if let (Some(p), Some(c)) = (pos.as_mut(), layout.pos) {
             let mut v = [0.0; 6];
-            let base = if layout.source == LocalSource::Wall { c - 3 } else { c };
+            let base = if layout.source == LocalSource::Wall {
+                c - 3
+            } else {
+                c
+            };
             for k in 0..6 {
-                v[k] = parse_f64(t[base + k]).ok_or_else(|| bad_number(raw, line, "a position", t[base + k]))?;
+                v[k] = parse_f64(t[base + k])
+                    .ok_or_else(|| bad_number(raw, line, "a position", t[base + k]))?;
             }
             p.push(v);
         }
@@ -345,7 +454,13 @@ pub fn parse_walls(raw: &RawFrame, layout: &LocalLayout) -> Result<WallFrame, Du
         .into_iter()
         .enumerate()
         .map(|(k, m)| {
-            u32::try_from(m).map_err(|_| DumpError::syntax(&raw.path, data_line + k, format!("mesh id {m} out of range")))
+            u32::try_from(m).map_err(|_| {
+                DumpError::syntax(
+                    &raw.path,
+                    data_line + k,
+                    format!("mesh id {m} out of range"),
+                )
+            })
         })
         .collect::<Result<Vec<_>, _>>()?;
     let distance = rows.pos.map(|p| {
@@ -353,7 +468,15 @@ pub fn parse_walls(raw: &RawFrame, layout: &LocalLayout) -> Result<WallFrame, Du
             .map(|v| ((v[0] - v[3]).powi(2) + (v[1] - v[4]).powi(2) + (v[2] - v[5]).powi(2)).sqrt())
             .collect()
     });
-    Ok(WallFrame { path: raw.path.clone(), data_line, timestep: rows.h.timestep, mesh, particle, delta: rows.delta, distance })
+    Ok(WallFrame {
+        path: raw.path.clone(),
+        data_line,
+        timestep: rows.h.timestep,
+        mesh,
+        particle,
+        delta: rows.delta,
+        distance,
+    })
 }
 
 #[cfg(test)]
@@ -374,7 +497,11 @@ mod tests {
 
     #[test]
     fn atoms_roundtrip() {
-        let f = parse_atoms(&raw(&format!("{HEAD}5 1 0.1 0.2 0.3 0.01 9 \n3 2 1e-3 -2 3.25 0.02 0 \n"), true)).unwrap();
+        let f = parse_atoms(&raw(
+            &format!("{HEAD}5 1 0.1 0.2 0.3 0.01 9 \n3 2 1e-3 -2 3.25 0.02 0 \n"),
+            true,
+        ))
+        .unwrap();
         assert_eq!(f.ids, [5, 3]);
         assert_eq!(f.types, [1, 2]);
         assert_eq!(f.pos[1], [1e-3, -2.0, 3.25]);
@@ -385,16 +512,33 @@ mod tests {
     }
 
     fn err(body: &str, last: bool) -> String {
-        parse_atoms(&raw(&format!("{HEAD}{body}"), last)).unwrap_err().to_string()
+        parse_atoms(&raw(&format!("{HEAD}{body}"), last))
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
     fn atoms_errors_name_line_and_cause() {
-        assert_eq!(err("1 1 0 0 0 0.01 0\n1 1 0 0 1 0.01 0\n", true), "t.dump:11: duplicate particle id 1 (first on line 10)");
-        assert_eq!(err("1 1 0 0 0 0.01 0\n2 1 0 0 1 0.01\n", false), "t.dump:11: expected 7 columns, found 6");
-        assert_eq!(err("1 1 nan 0 0 0.01 0\n2 1 0 0 1 0.01 0\n", true), "t.dump:10: expected x (a finite number), found \"nan\"");
-        assert_eq!(err("1 1 0 0 0 -0.01 0\n2 1 0 0 1 0.01 0\n", true), "t.dump:10: particle 1 has radius -0.01 m; radii must be positive");
-        assert_eq!(err("1 1 0 0 0 0.01 0\n2 1 0 0 1 0.01 0\n3 1 0 0 0 1 1\n", true), "t.dump:12: more rows than the 2 the header announces");
+        assert_eq!(
+            err("1 1 0 0 0 0.01 0\n1 1 0 0 1 0.01 0\n", true),
+            "t.dump:11: duplicate particle id 1 (first on line 10)"
+        );
+        assert_eq!(
+            err("1 1 0 0 0 0.01 0\n2 1 0 0 1 0.01\n", false),
+            "t.dump:11: expected 7 columns, found 6"
+        );
+        assert_eq!(
+            err("1 1 nan 0 0 0.01 0\n2 1 0 0 1 0.01 0\n", true),
+            "t.dump:10: expected x (a finite number), found \"nan\""
+        );
+        assert_eq!(
+            err("1 1 0 0 0 -0.01 0\n2 1 0 0 1 0.01 0\n", true),
+            "t.dump:10: particle 1 has radius -0.01 m; radii must be positive"
+        );
+        assert_eq!(
+            err("1 1 0 0 0 0.01 0\n2 1 0 0 1 0.01 0\n3 1 0 0 0 1 1\n", true),
+            "t.dump:12: more rows than the 2 the header announces"
+        );
         let t = parse_atoms(&raw(&format!("{HEAD}1 1 0 0 0 0.01 0\n2 1 0 0"), true)).unwrap_err();
         assert!(t.is_truncated(), "{t}");
         let t = parse_atoms(&raw(&format!("{HEAD}1 1 0 0 0 0.01 0\n"), true)).unwrap_err();
@@ -412,16 +556,32 @@ mod tests {
 
     #[test]
     fn pair_and_wall_frames() {
-        let pl = LocalLayout::from_keywords(LocalSource::Pair, &["pos", "id", "force", "contactArea", "delta"]).unwrap();
+        let pl = LocalLayout::from_keywords(
+            LocalSource::Pair,
+            &["pos", "id", "force", "contactArea", "delta"],
+        )
+        .unwrap();
         let text = "ITEM: TIMESTEP\n9\nITEM: NUMBER OF ENTRIES\n1\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ENTRIES c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6] c_p[7] c_p[8] c_p[9] c_p[10] c_p[11] c_p[12] c_p[13] c_p[14] \n0 0 0 1 0 0 12 7 0 1 2 3 1e-5 1.5e-7 \n";
         let p = parse_pairs(&raw(text, true), &pl).unwrap();
-        assert_eq!((p.id_i[0], p.id_j[0], p.delta.as_ref().unwrap()[0]), (12, 7, 1.5e-7));
-        let wl = LocalLayout::from_keywords(LocalSource::Wall, &["pos", "id", "force", "contactArea", "delta"]).unwrap();
+        assert_eq!(
+            (p.id_i[0], p.id_j[0], p.delta.as_ref().unwrap()[0]),
+            (12, 7, 1.5e-7)
+        );
+        let wl = LocalLayout::from_keywords(
+            LocalSource::Wall,
+            &["pos", "id", "force", "contactArea", "delta"],
+        )
+        .unwrap();
         let w = parse_walls(&raw(&text.replace("12 7 0", "1 2 1732"), true), &wl).unwrap();
         assert_eq!((w.mesh[0], w.particle[0]), (1, 1732));
         let short = LocalLayout::from_keywords(LocalSource::Pair, &["id", "delta"]).unwrap();
-        let e = parse_pairs(&raw(text, true), &short).unwrap_err().to_string();
-        assert!(e.contains("14 columns but the scene's pair_keywords give 4"), "{e}");
+        let e = parse_pairs(&raw(text, true), &short)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("14 columns but the scene's pair_keywords give 4"),
+            "{e}"
+        );
         let e = parse_atoms(&raw(text, true)).unwrap_err().to_string();
         assert!(e.contains("expected a dump custom of atoms"), "{e}");
     }

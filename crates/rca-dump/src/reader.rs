@@ -42,13 +42,19 @@ pub struct FrameReader {
 
 /// Opens a file, wrapping it in a gzip decoder when it starts with the gzip magic bytes.
 pub(crate) fn open_maybe_gz(path: &Path) -> Result<Box<dyn Read + Send>, DumpError> {
-    let io = |source| DumpError::Io { path: path.to_path_buf(), source };
+    let io = |source| DumpError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let mut file = BufReader::with_capacity(1 << 16, File::open(path).map_err(io)?);
     let mut magic = [0u8; 2];
     let n = read_full(&mut file, &mut magic).map_err(io)?;
     let file = std::io::Cursor::new(magic[..n].to_vec()).chain(file);
     if n == 2 && magic == [0x1f, 0x8b] {
-        Ok(Box::new(BufReader::with_capacity(1 << 16, flate2::read::MultiGzDecoder::new(file))))
+        Ok(Box::new(BufReader::with_capacity(
+            1 << 16,
+            flate2::read::MultiGzDecoder::new(file),
+        )))
     } else {
         Ok(Box::new(file))
     }
@@ -95,8 +101,11 @@ impl FrameReader {
         }
         let old = self.buf.len();
         self.buf.resize(old + BLOCK, 0);
-        let n = read_full(&mut self.inner, &mut self.buf[old..])
-            .map_err(|source| DumpError::Io { path: self.path.to_path_buf(), source })?;
+        let n =
+            read_full(&mut self.inner, &mut self.buf[old..]).map_err(|source| DumpError::Io {
+                path: self.path.to_path_buf(),
+                source,
+            })?;
         self.buf.truncate(old + n);
         if n == 0 {
             self.eof = true;
@@ -143,9 +152,15 @@ impl FrameReader {
             self.fill()?;
         }
         if !self.buf[self.start..].starts_with(MARKER) {
-            let end = memchr::memchr(b'\n', &self.buf[self.start..]).map_or(self.buf.len(), |e| self.start + e);
-            let found = String::from_utf8_lossy(&self.buf[self.start..end.min(self.start + 80)]).into_owned();
-            return Err(DumpError::syntax(&self.path, self.line, format!("expected `ITEM: TIMESTEP` at the start of a frame, found {found:?}")));
+            let end = memchr::memchr(b'\n', &self.buf[self.start..])
+                .map_or(self.buf.len(), |e| self.start + e);
+            let found = String::from_utf8_lossy(&self.buf[self.start..end.min(self.start + 80)])
+                .into_owned();
+            return Err(DumpError::syntax(
+                &self.path,
+                self.line,
+                format!("expected `ITEM: TIMESTEP` at the start of a frame, found {found:?}"),
+            ));
         }
         self.searched = 0;
         let end = loop {
@@ -163,10 +178,20 @@ impl FrameReader {
         let first_line = self.line;
         self.line += memchr::memchr_iter(b'\n', &bytes).count();
         let timestep = quick_timestep(&bytes).ok_or_else(|| {
-            DumpError::syntax(&self.path, first_line + 1, "expected a timestep (integer) after `ITEM: TIMESTEP`")
+            DumpError::syntax(
+                &self.path,
+                first_line + 1,
+                "expected a timestep (integer) after `ITEM: TIMESTEP`",
+            )
         })?;
         let last_in_file = end.is_none();
-        Ok(Some(RawFrame { path: self.path.clone(), first_line, timestep, bytes, last_in_file }))
+        Ok(Some(RawFrame {
+            path: self.path.clone(),
+            first_line,
+            timestep,
+            bytes,
+            last_in_file,
+        }))
     }
 }
 
@@ -239,19 +264,31 @@ mod tests {
 
     #[test]
     fn splits_multi_frame_files_plain_and_gz() {
-        let text = frame(0, &["1 1 0 0 0 1"]) + &frame(10, &[]) + &frame(20, &["1 1 0 0 0 1", "2 1 1 0 0 1"]);
+        let text = frame(0, &["1 1 0 0 0 1"])
+            + &frame(10, &[])
+            + &frame(20, &["1 1 0 0 0 1", "2 1 1 0 0 1"]);
         let dir = tempfile::tempdir().unwrap();
         let plain = dir.path().join("d.txt");
         std::fs::write(&plain, &text).unwrap();
         let gz = dir.path().join("d.txt.gz");
-        let mut enc = flate2::write::GzEncoder::new(File::create(&gz).unwrap(), flate2::Compression::fast());
+        let mut enc =
+            flate2::write::GzEncoder::new(File::create(&gz).unwrap(), flate2::Compression::fast());
         enc.write_all(text.as_bytes()).unwrap();
         enc.finish().unwrap();
         for p in [&plain, &gz] {
             let frames: Vec<RawFrame> = FrameReader::open(p).unwrap().map(|f| f.unwrap()).collect();
-            assert_eq!(frames.iter().map(|f| f.timestep).collect::<Vec<_>>(), [0, 10, 20]);
-            assert_eq!(frames.iter().map(|f| f.first_line).collect::<Vec<_>>(), [1, 11, 20]);
-            assert_eq!(frames.iter().map(|f| f.last_in_file).collect::<Vec<_>>(), [false, false, true]);
+            assert_eq!(
+                frames.iter().map(|f| f.timestep).collect::<Vec<_>>(),
+                [0, 10, 20]
+            );
+            assert_eq!(
+                frames.iter().map(|f| f.first_line).collect::<Vec<_>>(),
+                [1, 11, 20]
+            );
+            assert_eq!(
+                frames.iter().map(|f| f.last_in_file).collect::<Vec<_>>(),
+                [false, false, true]
+            );
             let joined: Vec<u8> = frames.iter().flat_map(|f| f.bytes.clone()).collect();
             assert_eq!(joined, text.as_bytes());
         }
@@ -262,7 +299,15 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("x");
         std::fs::write(&p, "\nhello\n").unwrap();
-        let e = FrameReader::open(&p).unwrap().next().unwrap().unwrap_err().to_string();
-        assert!(e.ends_with(":2: expected `ITEM: TIMESTEP` at the start of a frame, found \"hello\""), "{e}");
+        let e = FrameReader::open(&p)
+            .unwrap()
+            .next()
+            .unwrap()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.ends_with(":2: expected `ITEM: TIMESTEP` at the start of a frame, found \"hello\""),
+            "{e}"
+        );
     }
 }

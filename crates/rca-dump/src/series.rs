@@ -4,7 +4,7 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use crate::header::{parse_header, DumpKind, Header};
+use crate::header::{DumpKind, Header, parse_header};
 use crate::reader::open_maybe_gz;
 use crate::{DumpError, FrameReader, RawFrame};
 
@@ -15,7 +15,10 @@ pub fn sniff_header(path: &Path) -> Result<Option<Header>, DumpError> {
     open_maybe_gz(path)?
         .take(1 << 16)
         .read_to_end(&mut head)
-        .map_err(|source| DumpError::Io { path: path.to_path_buf(), source })?;
+        .map_err(|source| DumpError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     if !head.starts_with(b"ITEM: TIMESTEP") {
         return Ok(None);
     }
@@ -49,7 +52,11 @@ impl DumpSeries {
             if let Some(h) = sniff_header(&f)? {
                 keyed.push((h.timestep, f));
             } else if std::fs::metadata(&f).map(|m| m.len() > 0).unwrap_or(false) {
-                return Err(DumpError::syntax(&f, 1, "not a LIGGGHTS dump: expected `ITEM: TIMESTEP` followed by a valid frame header"));
+                return Err(DumpError::syntax(
+                    &f,
+                    1,
+                    "not a LIGGGHTS dump: expected `ITEM: TIMESTEP` followed by a valid frame header",
+                ));
             }
         }
         keyed.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
@@ -76,7 +83,9 @@ impl DumpSeries {
                     None => self.reader = None,
                 }
             }
-            let Some(f) = self.files.get(self.next_file) else { return Ok(None) };
+            let Some(f) = self.files.get(self.next_file) else {
+                return Ok(None);
+            };
             self.next_file += 1;
             self.reader = Some(FrameReader::open(f)?);
         }
@@ -141,7 +150,9 @@ mod tests {
     use super::*;
 
     fn frame(step: u64) -> String {
-        format!("ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius\n")
+        format!(
+            "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius\n"
+        )
     }
 
     #[test]
@@ -163,7 +174,16 @@ mod tests {
         while let Some((f, last)) = s.next_frame().unwrap() {
             got.push((f.timestep, last));
         }
-        assert_eq!(got, [(30, false), (200, false), (1000, false), (2000, false), (3000, true)]);
+        assert_eq!(
+            got,
+            [
+                (30, false),
+                (200, false),
+                (1000, false),
+                (2000, false),
+                (3000, true)
+            ]
+        );
 
         std::fs::write(&multi, frame(20) + &frame(3000)).unwrap();
         std::fs::write(&files[0], frame(1000) + &frame(2500)).unwrap();
@@ -181,7 +201,12 @@ mod tests {
         }
         let err = err.expect("overlap must be detected");
         // more.liggghts (20, 3000) is read first, then atoms_30 goes back in time.
-        assert!(err.contains("atoms_30.liggghts: timestep 30") && err.contains("after timestep 3000 of") && err.contains("more.liggghts"), "{err}");
+        assert!(
+            err.contains("atoms_30.liggghts: timestep 30")
+                && err.contains("after timestep 3000 of")
+                && err.contains("more.liggghts"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -7,8 +7,8 @@
 pub mod modulus;
 pub mod resistance;
 
-pub use modulus::{effective_modulus, overlap_correction_factor, ElasticProps};
+pub use modulus::{ElasticProps, effective_modulus, overlap_correction_factor};
 pub use resistance::{
-    pair_resistance, wall_half_resistance, DeepOverlapPolicy, HalfTerm, PairResistance,
-    ResistanceError,
+    DeepOverlapPolicy, HalfTerm, PairResistance, ResistanceError, pair_resistance,
+    wall_half_resistance,
 };

@@ -40,7 +40,11 @@ pub fn overlap_correction_factor(
     true_j: ElasticProps,
 ) -> f64 {
     let ratio = effective_modulus(sim_i, sim_j) / effective_modulus(true_i, true_j);
-    if ratio == 1.0 { 1.0 } else { ratio.powf(2.0 / 3.0) }
+    if ratio == 1.0 {
+        1.0
+    } else {
+        ratio.powf(2.0 / 3.0)
+    }
 }
 
 #[cfg(test)]
@@ -48,7 +52,10 @@ mod tests {
     use super::*;
 
     fn props(y: f64, nu: f64) -> ElasticProps {
-        ElasticProps { youngs_modulus: y, poisson_ratio: nu }
+        ElasticProps {
+            youngs_modulus: y,
+            poisson_ratio: nu,
+        }
     }
 
     #[test]

@@ -85,11 +85,19 @@ fn artanh_one_minus(u: f64) -> f64 {
 }
 
 fn check_radius(r: f64) -> Result<(), ResistanceError> {
-    if r.is_finite() && r > 0.0 { Ok(()) } else { Err(ResistanceError::BadRadius(r)) }
+    if r.is_finite() && r > 0.0 {
+        Ok(())
+    } else {
+        Err(ResistanceError::BadRadius(r))
+    }
 }
 
 fn check_sigma(s: f64) -> Result<(), ResistanceError> {
-    if s.is_finite() && s > 0.0 { Ok(()) } else { Err(ResistanceError::BadConductivity(s)) }
+    if s.is_finite() && s > 0.0 {
+        Ok(())
+    } else {
+        Err(ResistanceError::BadConductivity(s))
+    }
 }
 
 /// Resistance in Ω between two touching spheres (eq. 14), from their radii `r_i`, `r_j` (m),
@@ -127,20 +135,34 @@ pub fn pair_resistance(
     let deep_j = s_j >= r_j;
     if deep_i || deep_j {
         if policy == DeepOverlapPolicy::Reject {
-            let d_over_r = if deep_i { 1.0 - s_i / r_i } else { 1.0 - s_j / r_j };
+            let d_over_r = if deep_i {
+                1.0 - s_i / r_i
+            } else {
+                1.0 - s_j / r_j
+            };
             return Err(ResistanceError::DeepOverlap(d_over_r));
         }
         // The contact plane moves to the centre of the deep sphere; the other sphere's
         // half-term is evaluated at d = r_ij (< its radius in both deep cases).
-        let (r_o, sigma_o) = if deep_i { (r_j, sigma_j) } else { (r_i, sigma_i) };
+        let (r_o, sigma_o) = if deep_i {
+            (r_j, sigma_j)
+        } else {
+            (r_i, sigma_i)
+        };
         let x = r_ij / r_o;
         let half = 0.5 * ((r_o + r_ij) / (r_o - r_ij)).ln() / (PI * sigma_o * r_o);
         debug_assert!(x < 1.0);
-        return Ok(Some(PairResistance { ohm: half, deep: true }));
+        return Ok(Some(PairResistance {
+            ohm: half,
+            deep: true,
+        }));
     }
     let half_i = artanh_one_minus(s_i / r_i) / (PI * sigma_i * r_i);
     let half_j = artanh_one_minus(s_j / r_j) / (PI * sigma_j * r_j);
-    Ok(Some(PairResistance { ohm: half_i + half_j, deep: false }))
+    Ok(Some(PairResistance {
+        ohm: half_i + half_j,
+        deep: false,
+    }))
 }
 
 /// Half-term resistance in Ω of a sphere of radius `r` (m) and conductivity `sigma` (S/m)
@@ -166,7 +188,10 @@ pub fn wall_half_resistance(
     if delta >= r {
         return match policy {
             DeepOverlapPolicy::Reject => Err(ResistanceError::DeepOverlap(1.0 - delta / r)),
-            DeepOverlapPolicy::Clamp => Ok(Some(HalfTerm { ohm: 0.0, deep: true })),
+            DeepOverlapPolicy::Clamp => Ok(Some(HalfTerm {
+                ohm: 0.0,
+                deep: true,
+            })),
         };
     }
     let ohm = artanh_one_minus(delta / r) / (PI * sigma * r);
@@ -180,7 +205,10 @@ mod tests {
     const CLAMP: DeepOverlapPolicy = DeepOverlapPolicy::Clamp;
 
     fn pair(r_i: f64, r_j: f64, dist: f64) -> f64 {
-        pair_resistance(r_i, r_j, 1.0, 1.0, r_i + r_j - dist, CLAMP).unwrap().unwrap().ohm
+        pair_resistance(r_i, r_j, 1.0, 1.0, r_i + r_j - dist, CLAMP)
+            .unwrap()
+            .unwrap()
+            .ohm
     }
 
     /// Eq. 14 evaluated the naive way, for comparison where it is well conditioned.
@@ -193,8 +221,16 @@ mod tests {
     #[test]
     fn issue_reference_values() {
         // Unit conductivity: r = 1, 1 at distance 1.99 → 1.90635; r = 1, 2 at 2.99 → 1.4714.
-        assert!((pair(1.0, 1.0, 1.99) - 1.90635).abs() < 5e-6, "{}", pair(1.0, 1.0, 1.99));
-        assert!((pair(1.0, 2.0, 2.99) - 1.4714).abs() < 5e-5, "{}", pair(1.0, 2.0, 2.99));
+        assert!(
+            (pair(1.0, 1.0, 1.99) - 1.90635).abs() < 5e-6,
+            "{}",
+            pair(1.0, 1.0, 1.99)
+        );
+        assert!(
+            (pair(1.0, 2.0, 2.99) - 1.4714).abs() < 5e-5,
+            "{}",
+            pair(1.0, 2.0, 2.99)
+        );
         // Closed form for equal spheres: 2 artanh(1 − δ/2)/π.
         let exact = 2.0 * (1.0f64 - 0.005).atanh() / PI;
         assert!((pair(1.0, 1.0, 1.99) - exact).abs() / exact < 1e-14);
@@ -207,7 +243,9 @@ mod tests {
             (0.01, 0.012, 0.02, 5000.0, 10.0),
             (1.0, 3.0, 3.2, 1.0, 1.0),
         ] {
-            let fast = pair_resistance(ri, rj, si, sj, ri + rj - dist, CLAMP).unwrap().unwrap();
+            let fast = pair_resistance(ri, rj, si, sj, ri + rj - dist, CLAMP)
+                .unwrap()
+                .unwrap();
             let slow = naive(ri, rj, si, sj, dist);
             assert!((fast.ohm - slow).abs() / slow < 1e-13, "{ri} {rj} {dist}");
             assert!(!fast.deep);
@@ -220,7 +258,10 @@ mod tests {
         // spheres: artanh(1 − u) = ½ ln((2 − u)/u), u = δ/(2r).
         let r = 1.0;
         let delta = 1e-12;
-        let got = pair_resistance(r, r, 1.0, 1.0, delta, CLAMP).unwrap().unwrap().ohm;
+        let got = pair_resistance(r, r, 1.0, 1.0, delta, CLAMP)
+            .unwrap()
+            .unwrap()
+            .ohm;
         let u = delta / 2.0;
         let exact = 2.0 * 0.5 * ((2.0 - u) / u).ln() / PI;
         assert!(got.is_finite());
@@ -232,8 +273,14 @@ mod tests {
 
     #[test]
     fn not_touching_gives_none() {
-        assert_eq!(pair_resistance(1.0, 1.0, 1.0, 1.0, 0.0, CLAMP).unwrap(), None);
-        assert_eq!(pair_resistance(1.0, 1.0, 1.0, 1.0, -1e-3, CLAMP).unwrap(), None);
+        assert_eq!(
+            pair_resistance(1.0, 1.0, 1.0, 1.0, 0.0, CLAMP).unwrap(),
+            None
+        );
+        assert_eq!(
+            pair_resistance(1.0, 1.0, 1.0, 1.0, -1e-3, CLAMP).unwrap(),
+            None
+        );
         assert_eq!(wall_half_resistance(1.0, 1.0, 0.0, CLAMP).unwrap(), None);
     }
 
@@ -251,12 +298,21 @@ mod tests {
         assert!(!just_out.deep && just_in.deep);
         assert!((just_out.ohm - just_in.ohm).abs() / just_in.ohm < 1e-6);
         for dist in [0.5, 0.1, 0.01, 1e-6] {
-            let res = pair_resistance(ri, rj, 1.0, 1.0, ri + rj - dist, CLAMP).unwrap().unwrap();
-            assert!(res.deep && res.ohm > 0.0 && res.ohm.is_finite(), "{dist}: {res:?}");
+            let res = pair_resistance(ri, rj, 1.0, 1.0, ri + rj - dist, CLAMP)
+                .unwrap()
+                .unwrap();
+            assert!(
+                res.deep && res.ohm > 0.0 && res.ohm.is_finite(),
+                "{dist}: {res:?}"
+            );
         }
         // Same answer with the roles swapped.
-        let a = pair_resistance(ri, rj, 2.0, 3.0, 0.6, CLAMP).unwrap().unwrap();
-        let b = pair_resistance(rj, ri, 3.0, 2.0, 0.6, CLAMP).unwrap().unwrap();
+        let a = pair_resistance(ri, rj, 2.0, 3.0, 0.6, CLAMP)
+            .unwrap()
+            .unwrap();
+        let b = pair_resistance(rj, ri, 3.0, 2.0, 0.6, CLAMP)
+            .unwrap()
+            .unwrap();
         assert_eq!(a, b);
         assert!(matches!(
             pair_resistance(ri, rj, 1.0, 1.0, 0.6, DeepOverlapPolicy::Reject),
@@ -279,14 +335,24 @@ mod tests {
     #[test]
     fn wall_half_term() {
         // d = 0.9 r: artanh(0.9)/(π σ r).
-        let h = wall_half_resistance(0.5, 2.0, 0.05, CLAMP).unwrap().unwrap();
+        let h = wall_half_resistance(0.5, 2.0, 0.05, CLAMP)
+            .unwrap()
+            .unwrap();
         let exact = 0.9f64.atanh() / (PI * 2.0 * 0.5);
         assert!((h.ohm - exact).abs() / exact < 1e-14);
         // The wall term is half of the pair term of two equal spheres at the same plane.
-        let p = pair_resistance(0.5, 0.5, 2.0, 2.0, 0.1, CLAMP).unwrap().unwrap();
+        let p = pair_resistance(0.5, 0.5, 2.0, 2.0, 0.1, CLAMP)
+            .unwrap()
+            .unwrap();
         assert!((2.0 * h.ohm - p.ohm).abs() / p.ohm < 1e-14);
         let deep = wall_half_resistance(0.5, 2.0, 0.6, CLAMP).unwrap().unwrap();
-        assert_eq!(deep, HalfTerm { ohm: 0.0, deep: true });
+        assert_eq!(
+            deep,
+            HalfTerm {
+                ohm: 0.0,
+                deep: true
+            }
+        );
         assert!(wall_half_resistance(0.5, 2.0, 0.6, DeepOverlapPolicy::Reject).is_err());
     }
 }

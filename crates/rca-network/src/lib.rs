@@ -84,10 +84,14 @@ impl ContactNetwork {
             }
         }
         if let Some(node) = ideal.iter().position(|f| f[0] && f[1]) {
-            return (Reduction::Short { node: node as u32 }, ReductionStats::default());
+            return (
+                Reduction::Short { node: node as u32 },
+                ReductionStats::default(),
+            );
         }
         // All edges in graph-node space, electrodes included, parallel edges merged.
-        let mut all: Vec<(usize, usize, f64)> = Vec::with_capacity(self.edges.len() + self.cathode.len() + self.anode.len());
+        let mut all: Vec<(usize, usize, f64)> =
+            Vec::with_capacity(self.edges.len() + self.cathode.len() + self.anode.len());
         for &(a, b, g) in &self.edges {
             all.push((merged[g_of(a)], merged[g_of(b)], g));
         }
@@ -121,7 +125,9 @@ impl ContactNetwork {
             return (Reduction::Open, ReductionStats::default());
         }
         let root = uf.find(CATHODE);
-        let mut alive: Vec<bool> = (0..n + 2).map(|v| v >= 2 && merged[v] == v && uf.find(v) == root).collect();
+        let mut alive: Vec<bool> = (0..n + 2)
+            .map(|v| v >= 2 && merged[v] == v && uf.find(v) == root)
+            .collect();
         let n_component = alive.iter().filter(|&&a| a).count();
 
         // Dangling trees: repeatedly drop free nodes with at most one neighbour.
@@ -141,7 +147,9 @@ impl ContactNetwork {
             adj[fill[b]] = a;
             fill[b] += 1;
         }
-        let mut degree: Vec<usize> = (0..n + 2).map(|v| adj_start[v + 1] - adj_start[v]).collect();
+        let mut degree: Vec<usize> = (0..n + 2)
+            .map(|v| adj_start[v + 1] - adj_start[v])
+            .collect();
         let mut stack: Vec<usize> = (2..n + 2).filter(|&v| alive[v] && degree[v] <= 1).collect();
         let mut n_dangling = 0;
         while let Some(v) = stack.pop() {
@@ -176,7 +184,11 @@ impl ContactNetwork {
                 }
                 (t @ (CATHODE | ANODE), v) | (v, t @ (CATHODE | ANODE)) => {
                     if alive[v] {
-                        let term = if t == CATHODE { Terminal::Source } else { Terminal::Sink };
+                        let term = if t == CATHODE {
+                            Terminal::Source
+                        } else {
+                            Terminal::Sink
+                        };
                         b.terminal_edge(index[v] as usize, term, g);
                     }
                 }
@@ -187,7 +199,11 @@ impl ContactNetwork {
                 }
             }
         }
-        let stats = ReductionStats { n_component, n_dangling, n_network: nodes.len() };
+        let stats = ReductionStats {
+            n_component,
+            n_dangling,
+            n_network: nodes.len(),
+        };
         match b.build() {
             Ok(grounded) => (Reduction::Connected { grounded, nodes }, stats),
             // Pruning keeps the cathode–anode component connected, so this cannot be a floating
@@ -207,7 +223,15 @@ mod tests {
         match r {
             Reduction::Open => (None, s),
             Reduction::Short { .. } => (Some(0.0), s),
-            Reduction::Connected { grounded, .. } => (Some(grounded.solve(&SolveOptions::default()).unwrap().resistance_ohm), s),
+            Reduction::Connected { grounded, .. } => (
+                Some(
+                    grounded
+                        .solve(&SolveOptions::default())
+                        .unwrap()
+                        .resistance_ohm,
+                ),
+                s,
+            ),
         }
     }
 
@@ -222,7 +246,14 @@ mod tests {
         };
         let (r, s) = resistance(&net);
         assert!((r.unwrap() - 3.0).abs() < 1e-15);
-        assert_eq!(s, ReductionStats { n_component: 4, n_dangling: 2, n_network: 2 });
+        assert_eq!(
+            s,
+            ReductionStats {
+                n_component: 4,
+                n_dangling: 2,
+                n_network: 2
+            }
+        );
     }
 
     #[test]

@@ -108,7 +108,11 @@ pub(crate) struct RawReport {
 
 impl Default for RawReport {
     fn default() -> Self {
-        RawReport { length_scale: 1.0, parallel: 1.0, series: 1.0 }
+        RawReport {
+            length_scale: 1.0,
+            parallel: 1.0,
+            series: 1.0,
+        }
     }
 }
 

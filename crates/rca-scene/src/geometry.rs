@@ -88,13 +88,23 @@ mod tests {
 
     #[test]
     fn distances() {
-        let e = Geometry::Electrode(ElectrodeGeom { axis: [1.0, 0.0], tip_z: 0.5, radius: 0.25 });
+        let e = Geometry::Electrode(ElectrodeGeom {
+            axis: [1.0, 0.0],
+            tip_z: 0.5,
+            radius: 0.25,
+        });
         assert!((e.distance([1.0, 0.0, 0.4]) - 0.1).abs() < 1e-15); // below the tip
         assert!((e.distance([1.5, 0.0, 2.0]) - 0.25).abs() < 1e-15); // beside the shaft
         assert!((e.distance([1.0, 0.3, 0.75]) - 0.05).abs() < 1e-15); // tip equator
-        let p = Geometry::Plane(PlaneGeom { point: [0.0, 0.0, 1.0], normal: [0.0, 0.0, 1.0] });
+        let p = Geometry::Plane(PlaneGeom {
+            point: [0.0, 0.0, 1.0],
+            normal: [0.0, 0.0, 1.0],
+        });
         assert_eq!(p.distance([3.0, 4.0, 1.5]), 0.5);
-        let c = Geometry::Cylinder(CylinderGeom { axis: [0.0, 0.0], radius: 2.0 });
+        let c = Geometry::Cylinder(CylinderGeom {
+            axis: [0.0, 0.0],
+            radius: 2.0,
+        });
         assert_eq!(c.distance([0.0, 1.5, 9.0]), 0.5);
     }
 }

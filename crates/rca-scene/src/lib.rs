@@ -11,7 +11,5 @@ mod geometry;
 mod resolved;
 
 pub use file::SceneError;
-pub use geometry::{Geometry, ElectrodeGeom, PlaneGeom, CylinderGeom};
-pub use resolved::{
-    DumpSpec, ElectrodeContact, Material, NetworkSpec, Report, Scene, Surface,
-};
+pub use geometry::{CylinderGeom, ElectrodeGeom, Geometry, PlaneGeom};
+pub use resolved::{DumpSpec, ElectrodeContact, Material, NetworkSpec, Report, Scene, Surface};

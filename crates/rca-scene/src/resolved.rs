@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use rca_model::{overlap_correction_factor, DeepOverlapPolicy, ElasticProps};
+use rca_model::{DeepOverlapPolicy, ElasticProps, overlap_correction_factor};
 
 use crate::file::{RawElastic, RawScene, SceneError};
 use crate::geometry::Geometry;
@@ -110,7 +110,10 @@ fn positive(path: &Path, key: &str, v: f64) -> Result<f64, SceneError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(SceneError::Invalid { path: path.to_path_buf(), message: format!("{key} must be a positive number, got {v}") })
+        Err(SceneError::Invalid {
+            path: path.to_path_buf(),
+            message: format!("{key} must be a positive number, got {v}"),
+        })
     }
 }
 
@@ -118,7 +121,10 @@ fn poisson(path: &Path, key: &str, v: f64) -> Result<f64, SceneError> {
     if v.is_finite() && v > -1.0 && v < 0.5 {
         Ok(v)
     } else {
-        Err(SceneError::Invalid { path: path.to_path_buf(), message: format!("{key} must be in (-1, 0.5), got {v}") })
+        Err(SceneError::Invalid {
+            path: path.to_path_buf(),
+            message: format!("{key} must be in (-1, 0.5), got {v}"),
+        })
     }
 }
 
@@ -137,26 +143,42 @@ fn elastic(
     let sim = match (sim_y, sim_nu) {
         (Some(y), nu) => Some(ElasticProps {
             youngs_modulus: positive(path, &format!("{table}: DEM youngs_modulus"), y)?,
-            poisson_ratio: poisson(path, &format!("{table}: DEM poisson_ratio"), nu.unwrap_or(0.25))?,
+            poisson_ratio: poisson(
+                path,
+                &format!("{table}: DEM poisson_ratio"),
+                nu.unwrap_or(0.25),
+            )?,
         }),
         (None, _) => None,
     };
     let real = match y {
         None => {
             if nu.is_some() && sim.is_none() {
-                return Err(SceneError::Invalid { path: path.to_path_buf(), message: format!(
-                    "{table}: poisson_ratio without a youngs_modulus has no effect; remove it or give youngs_modulus") });
+                return Err(SceneError::Invalid {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "{table}: poisson_ratio without a youngs_modulus has no effect; remove it or give youngs_modulus"
+                    ),
+                });
             }
             None
         }
         Some(y) => {
             let Some(sim) = sim else {
-                return Err(SceneError::Invalid { path: path.to_path_buf(), message: format!(
-                    "{table}: youngs_modulus (the real value) needs the value the DEM used, to correct overlaps: set [simulation] youngs_modulus or {table}.sim_youngs_modulus") });
+                return Err(SceneError::Invalid {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "{table}: youngs_modulus (the real value) needs the value the DEM used, to correct overlaps: set [simulation] youngs_modulus or {table}.sim_youngs_modulus"
+                    ),
+                });
             };
             Some(ElasticProps {
                 youngs_modulus: positive(path, &format!("{table}.youngs_modulus"), y)?,
-                poisson_ratio: poisson(path, &format!("{table}.poisson_ratio"), nu.unwrap_or(sim.poisson_ratio))?,
+                poisson_ratio: poisson(
+                    path,
+                    &format!("{table}.poisson_ratio"),
+                    nu.unwrap_or(sim.poisson_ratio),
+                )?,
             })
         }
     };
@@ -166,8 +188,10 @@ fn elastic(
 impl Scene {
     /// Reads and validates a scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Scene::parse(&text, path)
     }
 
@@ -177,7 +201,10 @@ impl Scene {
             path: path.to_path_buf(),
             message: e.to_string().trim_end().replace('\n', "\n  "),
         })?;
-        let invalid = |message: String| SceneError::Invalid { path: path.to_path_buf(), message };
+        let invalid = |message: String| SceneError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        };
         if let Some(dt) = raw.dump.dt {
             positive(path, "dump.dt", dt)?;
         }
@@ -186,18 +213,40 @@ impl Scene {
         for (name, m) in &raw.materials {
             let table = format!("materials.{name}");
             if m.types.is_empty() {
-                return Err(invalid(format!("{table}.types is empty; list the LIGGGHTS atom types of this material")));
+                return Err(invalid(format!(
+                    "{table}.types is empty; list the LIGGGHTS atom types of this material"
+                )));
             }
             for &t in &m.types {
                 if let Some(&other) = type_material.get(&t) {
                     let other: &Material = &materials[other];
-                    return Err(invalid(format!("atom type {t} is in both materials.{} and {table}", other.name)));
+                    return Err(invalid(format!(
+                        "atom type {t} is in both materials.{} and {table}",
+                        other.name
+                    )));
                 }
                 type_material.insert(t, materials.len());
             }
-            let conductivity = m.conductivity.map(|s| positive(path, &format!("{table}.conductivity"), s)).transpose()?;
-            let (sim, real) = elastic(path, &table, &raw.simulation, m.sim_youngs_modulus, m.sim_poisson_ratio, m.youngs_modulus, m.poisson_ratio)?;
-            materials.push(Material { name: name.clone(), types: m.types.clone(), conductivity, sim, real });
+            let conductivity = m
+                .conductivity
+                .map(|s| positive(path, &format!("{table}.conductivity"), s))
+                .transpose()?;
+            let (sim, real) = elastic(
+                path,
+                &table,
+                &raw.simulation,
+                m.sim_youngs_modulus,
+                m.sim_poisson_ratio,
+                m.youngs_modulus,
+                m.poisson_ratio,
+            )?;
+            materials.push(Material {
+                name: name.clone(),
+                types: m.types.clone(),
+                conductivity,
+                sim,
+                real,
+            });
         }
         let mut surfaces = BTreeMap::new();
         for (name, s) in &raw.surfaces {
@@ -211,16 +260,24 @@ impl Scene {
             .flatten()
             .collect();
             if shapes.len() > 1 {
-                return Err(invalid(format!("{table} has {} shapes; give one of plane, electrode, cylinder", shapes.len())));
+                return Err(invalid(format!(
+                    "{table} has {} shapes; give one of plane, electrode, cylinder",
+                    shapes.len()
+                )));
             }
             if shapes.is_empty() && s.mesh.is_none() {
-                return Err(invalid(format!("{table} needs a shape (plane, electrode or cylinder) or a mesh index")));
+                return Err(invalid(format!(
+                    "{table} needs a shape (plane, electrode or cylinder) or a mesh index"
+                )));
             }
             let geometry = match shapes.first().copied() {
                 Some(Geometry::Plane(mut p)) => {
-                    let n = (p.normal[0].powi(2) + p.normal[1].powi(2) + p.normal[2].powi(2)).sqrt();
+                    let n =
+                        (p.normal[0].powi(2) + p.normal[1].powi(2) + p.normal[2].powi(2)).sqrt();
                     if !(n.is_finite() && n > 0.0) || p.point.iter().any(|v| !v.is_finite()) {
-                        return Err(invalid(format!("{table}.plane needs a finite point and a non-zero normal")));
+                        return Err(invalid(format!(
+                            "{table}.plane needs a finite point and a non-zero normal"
+                        )));
                     }
                     p.normal = p.normal.map(|c| c / n);
                     Some(Geometry::Plane(p))
@@ -228,7 +285,9 @@ impl Scene {
                 Some(Geometry::Electrode(e)) => {
                     positive(path, &format!("{table}.electrode.radius"), e.radius)?;
                     if !(e.tip_z.is_finite() && e.axis.iter().all(|v| v.is_finite())) {
-                        return Err(invalid(format!("{table}.electrode needs finite axis and tip_z")));
+                        return Err(invalid(format!(
+                            "{table}.electrode needs finite axis and tip_z"
+                        )));
                     }
                     Some(Geometry::Electrode(e))
                 }
@@ -238,14 +297,34 @@ impl Scene {
                 }
                 None => None,
             };
-            let (sim, real) = elastic(path, &table, &raw.simulation, s.sim_youngs_modulus, s.sim_poisson_ratio, s.youngs_modulus, s.poisson_ratio)?;
-            surfaces.insert(name.clone(), Surface { name: name.clone(), geometry, mesh: s.mesh, sim, real });
+            let (sim, real) = elastic(
+                path,
+                &table,
+                &raw.simulation,
+                s.sim_youngs_modulus,
+                s.sim_poisson_ratio,
+                s.youngs_modulus,
+                s.poisson_ratio,
+            )?;
+            surfaces.insert(
+                name.clone(),
+                Surface {
+                    name: name.clone(),
+                    geometry,
+                    mesh: s.mesh,
+                    sim,
+                    real,
+                },
+            );
         }
         let mut meshes = BTreeMap::new();
         for s in surfaces.values() {
             if let Some(m) = s.mesh {
                 if let Some(other) = meshes.insert(m, s.name.clone()) {
-                    return Err(invalid(format!("mesh {m} is claimed by both surfaces.{other} and surfaces.{}", s.name)));
+                    return Err(invalid(format!(
+                        "mesh {m} is claimed by both surfaces.{other} and surfaces.{}",
+                        s.name
+                    )));
                 }
             }
         }
@@ -257,12 +336,20 @@ impl Scene {
         let electrode_contact = match raw.network.electrode_contact.as_deref() {
             None | Some("half") | Some("half_term") => ElectrodeContact::HalfTerm,
             Some("ideal") => ElectrodeContact::Ideal,
-            Some(o) => return Err(invalid(format!("network.electrode_contact = {o:?}; expected \"half\" or \"ideal\""))),
+            Some(o) => {
+                return Err(invalid(format!(
+                    "network.electrode_contact = {o:?}; expected \"half\" or \"ideal\""
+                )));
+            }
         };
         let deep_overlap = match raw.network.deep_overlap.as_deref() {
             None | Some("clamp") => DeepOverlapPolicy::Clamp,
             Some("reject") => DeepOverlapPolicy::Reject,
-            Some(o) => return Err(invalid(format!("network.deep_overlap = {o:?}; expected \"clamp\" or \"reject\""))),
+            Some(o) => {
+                return Err(invalid(format!(
+                    "network.deep_overlap = {o:?}; expected \"clamp\" or \"reject\""
+                )));
+            }
         };
         let tol = raw.network.contact_mismatch_tolerance.unwrap_or(0.01);
         positive(path, "network.contact_mismatch_tolerance", tol)?;
@@ -280,7 +367,11 @@ impl Scene {
             materials,
             surfaces,
             report,
-            network: NetworkSpec { electrode_contact, deep_overlap, contact_mismatch_tolerance: tol },
+            network: NetworkSpec {
+                electrode_contact,
+                deep_overlap,
+                contact_mismatch_tolerance: tol,
+            },
             type_material,
         })
     }
@@ -297,7 +388,11 @@ impl Scene {
             format!(
                 "{}: no surface named {name:?}; the scene defines {}",
                 self.path.display(),
-                if names.is_empty() { "none".to_string() } else { names.join(", ") }
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
             )
         })
     }
@@ -307,7 +402,9 @@ impl Scene {
     pub fn pair_correction(&self, a: usize, b: usize) -> f64 {
         let (ma, mb) = (&self.materials[a], &self.materials[b]);
         match (ma.sim, mb.sim) {
-            (Some(sa), Some(sb)) => overlap_correction_factor(sa, sb, ma.real.unwrap_or(sa), mb.real.unwrap_or(sb)),
+            (Some(sa), Some(sb)) => {
+                overlap_correction_factor(sa, sb, ma.real.unwrap_or(sa), mb.real.unwrap_or(sb))
+            }
             _ => 1.0,
         }
     }
@@ -317,7 +414,12 @@ impl Scene {
     pub fn wall_correction(&self, m: usize, surface: &Surface) -> f64 {
         let mat = &self.materials[m];
         match (mat.sim, surface.sim) {
-            (Some(sa), Some(sw)) => overlap_correction_factor(sa, sw, mat.real.unwrap_or(sa), surface.real.unwrap_or(sw)),
+            (Some(sa), Some(sw)) => overlap_correction_factor(
+                sa,
+                sw,
+                mat.real.unwrap_or(sa),
+                surface.real.unwrap_or(sw),
+            ),
             _ => 1.0,
         }
     }
@@ -381,30 +483,61 @@ series = 2
         let mixed = s.pair_correction(red, ore);
         let expect = ((1.0 + 5.0f64 / 400.0) / 2.0).powf(2.0 / 3.0);
         assert!((mixed - expect).abs() < 1e-14, "{mixed} vs {expect}");
-        assert_eq!(s.report, Report { length_scale: 2.0, parallel: 2.0, series: 2.0 });
+        assert_eq!(
+            s.report,
+            Report {
+                length_scale: 2.0,
+                parallel: 2.0,
+                series: 2.0
+            }
+        );
         assert!(s.surface("electrode").unwrap().mesh == Some(1));
-        assert!(s.surface("bath").unwrap_err().contains("defines base, electrode"));
+        assert!(
+            s.surface("bath")
+                .unwrap_err()
+                .contains("defines base, electrode")
+        );
     }
 
     #[test]
     fn misspelt_keys_are_rejected_with_the_expected_ones() {
-        let e = parse(&ISSUE_EXAMPLE.replace("conductivity = 5000.0", "condutivity = 5000.0")).unwrap_err().to_string();
-        assert!(e.contains("unknown field `condutivity`") && e.contains("`conductivity`") && e.contains("line 16"), "{e}");
+        let e = parse(&ISSUE_EXAMPLE.replace("conductivity = 5000.0", "condutivity = 5000.0"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("unknown field `condutivity`")
+                && e.contains("`conductivity`")
+                && e.contains("line 16"),
+            "{e}"
+        );
         let e = parse("[dumps]\ndt = 1\n").unwrap_err().to_string();
         assert!(e.contains("unknown field `dumps`"), "{e}");
     }
 
     #[test]
     fn invalid_values() {
-        let e = parse("[materials.a]\ntypes = [1]\nyoungs_modulus = 1e9\n").unwrap_err().to_string();
+        let e = parse("[materials.a]\ntypes = [1]\nyoungs_modulus = 1e9\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("needs the value the DEM used"), "{e}");
-        let e = parse("[materials.a]\ntypes = [1]\n[materials.b]\ntypes = [1]\n").unwrap_err().to_string();
+        let e = parse("[materials.a]\ntypes = [1]\n[materials.b]\ntypes = [1]\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("atom type 1 is in both"), "{e}");
-        let e = parse("[surfaces.s]\nplane = { point = [0,0,0], normal = [0,0,0] }\n").unwrap_err().to_string();
+        let e = parse("[surfaces.s]\nplane = { point = [0,0,0], normal = [0,0,0] }\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("non-zero normal"), "{e}");
-        let e = parse("[materials.a]\ntypes = [1]\nconductivity = -1.0\n").unwrap_err().to_string();
-        assert!(e.contains("materials.a.conductivity must be a positive number"), "{e}");
-        let e = parse("[network]\nelectrode_contact = \"perfect\"\n").unwrap_err().to_string();
+        let e = parse("[materials.a]\ntypes = [1]\nconductivity = -1.0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("materials.a.conductivity must be a positive number"),
+            "{e}"
+        );
+        let e = parse("[network]\nelectrode_contact = \"perfect\"\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("expected \"half\" or \"ideal\""), "{e}");
     }
 }

@@ -13,10 +13,10 @@
 //! factor. The reported `current_imbalance = |I_source − I_sink| / I` is therefore a true
 //! Kirchhoff check of the refined solution, not of the factor's round-off.
 
-use faer::prelude::*;
-use faer::sparse::{SparseColMat, SymbolicSparseColMat};
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
 use faer::Side;
+use faer::prelude::*;
+use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
 use crate::compensated::Dd;
 
@@ -43,7 +43,9 @@ pub enum SolveError {
         n_free: usize,
     },
     /// A conductance that is not finite and positive, or an edge from a node to itself.
-    #[error("edge {edge} has conductance {g} S between nodes {a} and {b}; conductances must be finite and positive between distinct nodes")]
+    #[error(
+        "edge {edge} has conductance {g} S between nodes {a} and {b}; conductances must be finite and positive between distinct nodes"
+    )]
     BadEdge {
         /// Edge index.
         edge: usize,
@@ -82,7 +84,10 @@ pub struct SolveOptions {
 
 impl Default for SolveOptions {
     fn default() -> Self {
-        SolveOptions { max_refinement: 4, keep_potentials: false }
+        SolveOptions {
+            max_refinement: 4,
+            keep_potentials: false,
+        }
     }
 }
 
@@ -158,7 +163,15 @@ impl GroundedNetworkBuilder {
             }
         };
         let range = |edge: usize, node: usize| {
-            if node >= n { Err(SolveError::NodeOutOfRange { edge, node, n_free: n }) } else { Ok(()) }
+            if node >= n {
+                Err(SolveError::NodeOutOfRange {
+                    edge,
+                    node,
+                    n_free: n,
+                })
+            } else {
+                Ok(())
+            }
         };
         for (k, &(a, b, g)) in self.edges.iter().enumerate() {
             range(k, a)?;
@@ -192,9 +205,17 @@ impl GroundedNetworkBuilder {
         }
         let floating: Vec<usize> = (0..n).filter(|&i| uf.find(i) != rs).collect();
         if let Some(&example) = floating.first() {
-            return Err(SolveError::Floating { count: floating.len(), example });
+            return Err(SolveError::Floating {
+                count: floating.len(),
+                example,
+            });
         }
-        Ok(GroundedNetwork { n_free: n, edges, terminal_edges, direct })
+        Ok(GroundedNetwork {
+            n_free: n,
+            edges,
+            terminal_edges,
+            direct,
+        })
     }
 }
 
@@ -204,7 +225,9 @@ struct UnionFind {
 
 impl UnionFind {
     fn new(n: usize) -> Self {
-        UnionFind { parent: (0..n as u32).collect() }
+        UnionFind {
+            parent: (0..n as u32).collect(),
+        }
     }
     fn find(&mut self, mut x: usize) -> usize {
         while self.parent[x] as usize != x {
@@ -232,7 +255,10 @@ struct Assembled {
 impl GroundedNetwork {
     /// Starts a network of `n_free` free nodes.
     pub fn builder(n_free: usize) -> GroundedNetworkBuilder {
-        GroundedNetworkBuilder { n_free, ..Default::default() }
+        GroundedNetworkBuilder {
+            n_free,
+            ..Default::default()
+        }
     }
 
     /// Number of free nodes (unknowns).
@@ -310,7 +336,10 @@ impl GroundedNetwork {
             row_abs[i] += diag[i];
         }
         let symbolic = SymbolicSparseColMat::new_checked(n, n, out_ptr, None, out_rows);
-        Assembled { matrix: SparseColMat::new(symbolic, out_vals), row_abs }
+        Assembled {
+            matrix: SparseColMat::new(symbolic, out_vals),
+            row_abs,
+        }
     }
 
     /// Flux-form residual `r_i = b_i − (A x)_i` for terminal potentials `phi` = [source, sink],
@@ -438,10 +467,17 @@ mod tests {
     fn series_chain() {
         // source –1– 0 –2– 1 –3– 2 –4– sink: 1 + 1/2 + 1/3 + 1/4 Ω.
         let mut b = GroundedNetwork::builder(3);
-        b.terminal_edge(0, Terminal::Source, 1.0).edge(0, 1, 2.0).edge(1, 2, 3.0).terminal_edge(2, Terminal::Sink, 4.0);
+        b.terminal_edge(0, Terminal::Source, 1.0)
+            .edge(0, 1, 2.0)
+            .edge(1, 2, 3.0)
+            .terminal_edge(2, Terminal::Sink, 4.0);
         let s = solve(&b);
         let exact = 1.0 + 0.5 + 1.0 / 3.0 + 0.25;
-        assert!((s.resistance_ohm - exact).abs() / exact < 1e-15, "{}", s.resistance_ohm);
+        assert!(
+            (s.resistance_ohm - exact).abs() / exact < 1e-15,
+            "{}",
+            s.resistance_ohm
+        );
         assert!(s.current_imbalance < 1e-15);
     }
 
@@ -464,8 +500,16 @@ mod tests {
     #[test]
     fn rejects_floating_and_bad_edges() {
         let mut b = GroundedNetwork::builder(3);
-        b.terminal_edge(0, Terminal::Source, 1.0).terminal_edge(0, Terminal::Sink, 1.0).edge(1, 2, 1.0);
-        assert_eq!(b.build().unwrap_err(), SolveError::Floating { count: 2, example: 1 });
+        b.terminal_edge(0, Terminal::Source, 1.0)
+            .terminal_edge(0, Terminal::Sink, 1.0)
+            .edge(1, 2, 1.0);
+        assert_eq!(
+            b.build().unwrap_err(),
+            SolveError::Floating {
+                count: 2,
+                example: 1
+            }
+        );
         let mut b = GroundedNetwork::builder(1);
         b.terminal_edge(0, Terminal::Source, 1.0);
         assert_eq!(b.build().unwrap_err(), SolveError::Disconnected);
@@ -477,7 +521,10 @@ mod tests {
         assert!(matches!(b.build(), Err(SolveError::BadEdge { .. })));
         let mut b = GroundedNetwork::builder(1);
         b.edge(0, 3, 1.0);
-        assert!(matches!(b.build(), Err(SolveError::NodeOutOfRange { node: 3, .. })));
+        assert!(matches!(
+            b.build(),
+            Err(SolveError::NodeOutOfRange { node: 3, .. })
+        ));
     }
 
     /// A random connected graph with conductances over `spread` decades, compared with a dense
@@ -541,9 +588,21 @@ mod tests {
             let rel = (s.resistance_ohm - r_dense).abs() / r_dense;
             // The dense reference itself loses accuracy with the spread (κ up to ~1e14).
             let tol = if spread > 10.0 { 1e-4 } else { 1e-10 };
-            assert!(rel < tol, "spread {spread}: sparse {} dense {r_dense} rel {rel:e}", s.resistance_ohm);
-            assert!(s.current_imbalance < 1e-12, "spread {spread}: imbalance {:e}", s.current_imbalance);
-            assert!(s.residual < 1e-15, "spread {spread}: residual {:e}", s.residual);
+            assert!(
+                rel < tol,
+                "spread {spread}: sparse {} dense {r_dense} rel {rel:e}",
+                s.resistance_ohm
+            );
+            assert!(
+                s.current_imbalance < 1e-12,
+                "spread {spread}: imbalance {:e}",
+                s.current_imbalance
+            );
+            assert!(
+                s.residual < 1e-15,
+                "spread {spread}: residual {:e}",
+                s.residual
+            );
         }
     }
 }

@@ -9,4 +9,6 @@
 mod compensated;
 mod grounded;
 
-pub use grounded::{GroundedNetwork, GroundedNetworkBuilder, Solution, SolveError, SolveOptions, Terminal};
+pub use grounded::{
+    GroundedNetwork, GroundedNetworkBuilder, Solution, SolveError, SolveOptions, Terminal,
+};

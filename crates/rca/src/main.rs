@@ -1,0 +1,175 @@
+//! `rca`: the command-line front end. A thin layer: arguments → validated options → library
+//! calls; errors print their chain and exit 2, a closed stdout pipe exits 0.
+
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use rca_process::{ProcessError, RunEvent, RunOptions, default_scene_path, resolve_inputs, run};
+use rca_scene::Scene;
+
+#[derive(Parser)]
+#[command(
+    name = "rca",
+    version,
+    about = "Burden resistance of submerged-arc furnaces from DEM dumps"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Resistance between two surfaces for every dumped timestep, as CSV.
+    Process(ProcessArgs),
+}
+
+#[derive(Args)]
+struct ProcessArgs {
+    /// A directory of dumps, one dump file, or a glob (quote it).
+    dumps: String,
+    /// Surface at the higher potential (a [surfaces.NAME] of the scene).
+    #[arg(long)]
+    cathode: String,
+    /// Surface at the lower potential.
+    #[arg(long)]
+    anode: String,
+    /// Scene file [default: DUMPS/scene.toml, or next to the file or glob].
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Write the CSV here instead of stdout.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Add per-stage seconds (parse, contacts, graph, solve) to each row.
+    #[arg(long)]
+    timings: bool,
+    /// No progress bar and no warnings on stderr.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+            || c.downcast_ref::<ProcessError>().is_some_and(|p| matches!(p, ProcessError::Output(io) if io.kind() == std::io::ErrorKind::BrokenPipe))
+    })
+}
+
+fn process(args: ProcessArgs) -> Result<()> {
+    let scene_path = args
+        .scene
+        .clone()
+        .unwrap_or_else(|| default_scene_path(&args.dumps));
+    if !scene_path.exists() {
+        anyhow::bail!(
+            "{}: scene file not found; pass --scene FILE or put scene.toml beside the dumps",
+            scene_path.display()
+        );
+    }
+    let scene = Scene::load(&scene_path)?;
+    scene.surface(&args.cathode).map_err(anyhow::Error::msg)?;
+    scene.surface(&args.anode).map_err(anyhow::Error::msg)?;
+    let inputs = resolve_inputs(&args.dumps, &scene)?;
+    let threads = args.threads.unwrap_or(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("starting worker threads")?;
+    // Frames are the unit of parallelism; each factorisation runs on one thread, which also
+    // keeps results bit-identical for any thread count.
+    faer::set_global_parallelism(faer::Par::Seq);
+    let opts = RunOptions {
+        cathode: args.cathode.clone(),
+        anode: args.anode.clone(),
+        timings: args.timings,
+        batch: 2 * pool.current_num_threads(),
+    };
+    let bar = if !args.quiet && std::io::stderr().is_terminal() {
+        let b = ProgressBar::new_spinner();
+        b.set_style(
+            ProgressStyle::with_template("{spinner} {pos} frames, {per_sec}, {elapsed} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let quiet = args.quiet;
+    let on_event = |ev: RunEvent| match ev {
+        RunEvent::Row { timestep } => {
+            if let Some(b) = &bar {
+                b.inc(1);
+                b.set_message(format!("timestep {timestep}"));
+            }
+        }
+        RunEvent::Warning(w) => {
+            if !quiet {
+                match &bar {
+                    Some(b) => b.println(format!("warning: {w}")),
+                    None => eprintln!("warning: {w}"),
+                }
+            }
+        }
+    };
+    let summary = match &args.output {
+        Some(path) => {
+            let file = std::fs::File::create(path)
+                .with_context(|| format!("creating {}", path.display()))?;
+            pool.install(|| {
+                run(
+                    &scene,
+                    &inputs,
+                    &opts,
+                    std::io::BufWriter::new(file),
+                    &on_event,
+                )
+            })
+        }
+        None => pool.install(|| {
+            run(
+                &scene,
+                &inputs,
+                &opts,
+                std::io::BufWriter::new(std::io::stdout()),
+                &on_event,
+            )
+        }),
+    };
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let summary = summary?;
+    if !args.quiet && summary.skipped > 0 {
+        eprintln!(
+            "{} rows written, {} frame(s) skipped",
+            summary.rows, summary.skipped
+        );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Process(a) => process(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) => {
+            let _ = std::io::stdout().flush();
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(2)
+        }
+    }
+}
