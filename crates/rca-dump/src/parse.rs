@@ -49,7 +49,12 @@ impl AtomColumns {
         let (radius, is_diameter) = match (at(&["radius"]), at(&["diameter"])) {
             (Some(r), _) => (r, false),
             (None, Some(d)) => (d, true),
-            (None, None) => return Err(need(&["radius"]).unwrap_err()),
+            (None, None) => {
+                return Err(format!(
+                    "the dump has no `radius` (or `diameter`) column (columns: {}); rca needs id, type, x, y, z and radius",
+                    columns.join(" ")
+                ));
+            }
         };
         Ok(AtomColumns {
             width: columns.len(),

@@ -110,8 +110,10 @@ impl DumpSeries {
                 }
             },
         };
-        if let Some((t, p)) = &self.last {
-            if cur.timestep <= *t {
+        if let Some((t, p)) = &self.last
+            && cur.timestep <= *t
+        {
+            {
                 self.done = true;
                 return Err(DumpError::Frame {
                     path: cur.path.to_path_buf(),

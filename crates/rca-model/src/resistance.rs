@@ -125,7 +125,7 @@ pub fn pair_resistance(
         return Ok(None);
     }
     let r_ij = (r_i + r_j) - delta;
-    if !(r_ij > 0.0) {
+    if r_ij.is_nan() || r_ij <= 0.0 {
         return Err(ResistanceError::CoincidentCentres(r_ij));
     }
     // s = r − d for each side; s_i + s_j = δ exactly in real arithmetic.
@@ -287,8 +287,8 @@ mod tests {
     #[test]
     fn deep_overlap_is_positive_clamped_and_continuous() {
         // r_i = 0.1 inside r_j = 1: deep when r_ij² ≤ 1 − 0.01.
-        let (ri, rj) = (0.1, 1.0);
-        let boundary = (rj * rj - ri * ri as f64).sqrt();
+        let (ri, rj) = (0.1f64, 1.0f64);
+        let boundary: f64 = (rj * rj - ri * ri).sqrt();
         let just_out = pair_resistance(ri, rj, 1.0, 1.0, ri + rj - boundary * (1.0 + 1e-9), CLAMP)
             .unwrap()
             .unwrap();

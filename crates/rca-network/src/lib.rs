@@ -107,7 +107,7 @@ impl ContactNetwork {
             .filter(|&(a, b, _)| a != b)
             .map(|(a, b, g)| if a < b { (a, b, g) } else { (b, a, g) })
             .collect();
-        edges.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+        edges.sort_by_key(|x| (x.0, x.1));
         let mut dedup: Vec<(usize, usize, f64)> = Vec::with_capacity(edges.len());
         for e in edges {
             match dedup.last_mut() {

@@ -319,8 +319,10 @@ impl Scene {
         }
         let mut meshes = BTreeMap::new();
         for s in surfaces.values() {
-            if let Some(m) = s.mesh {
-                if let Some(other) = meshes.insert(m, s.name.clone()) {
+            if let Some(m) = s.mesh
+                && let Some(other) = meshes.insert(m, s.name.clone())
+            {
+                {
                     return Err(invalid(format!(
                         "mesh {m} is claimed by both surfaces.{other} and surfaces.{}",
                         s.name
