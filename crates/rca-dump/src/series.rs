@@ -25,6 +25,45 @@ pub fn sniff_header(path: &Path) -> Result<Option<Header>, DumpError> {
     Ok(parse_header(&head, path, 1).ok())
 }
 
+/// The timestep of the first frame of `path`; `None` for an empty file. Only the first two
+/// lines are read, so a frame cut short later in its header still gets a place in the series
+/// (and is reported as truncated when parsed).
+fn first_timestep(path: &Path) -> Result<Option<u64>, DumpError> {
+    let mut head = Vec::with_capacity(256);
+    open_maybe_gz(path)?
+        .take(256)
+        .read_to_end(&mut head)
+        .map_err(|source| DumpError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    if head.iter().all(u8::is_ascii_whitespace) {
+        return Ok(None);
+    }
+    let mut lines = head
+        .split(|&c| c == b'\n')
+        .skip_while(|l| l.trim_ascii().is_empty());
+    if lines.next().map(|l| l.trim_ascii_end()) != Some(&b"ITEM: TIMESTEP"[..]) {
+        return Err(DumpError::syntax(
+            path,
+            1,
+            "not a LIGGGHTS dump: expected `ITEM: TIMESTEP`",
+        ));
+    }
+    let step = lines
+        .next()
+        .and_then(|l| std::str::from_utf8(l).ok())
+        .and_then(|l| l.trim().parse().ok());
+    match step {
+        Some(t) => Ok(Some(t)),
+        None => Err(DumpError::syntax(
+            path,
+            2,
+            "expected a timestep (integer) after `ITEM: TIMESTEP`",
+        )),
+    }
+}
+
 /// The dump style of `path`, or `None` if it is not a dump (or is empty).
 pub fn sniff_kind(path: &Path) -> Result<Option<DumpKind>, DumpError> {
     Ok(sniff_header(path)?.map(|h| h.kind))
@@ -49,14 +88,8 @@ impl DumpSeries {
     pub fn open(files: Vec<PathBuf>) -> Result<Self, DumpError> {
         let mut keyed = Vec::with_capacity(files.len());
         for f in files {
-            if let Some(h) = sniff_header(&f)? {
-                keyed.push((h.timestep, f));
-            } else if std::fs::metadata(&f).map(|m| m.len() > 0).unwrap_or(false) {
-                return Err(DumpError::syntax(
-                    &f,
-                    1,
-                    "not a LIGGGHTS dump: expected `ITEM: TIMESTEP` followed by a valid frame header",
-                ));
+            if let Some(t) = first_timestep(&f)? {
+                keyed.push((t, f));
             }
         }
         keyed.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));

@@ -124,9 +124,8 @@ fn pair_contacts(
         keyed.push((ida.min(idb), ida.max(idb), k));
         let a = lookup(k, ida)?;
         let b = lookup(k, idb)?;
-        if parts.sigma[a] == 0.0 || parts.sigma[b] == 0.0 {
-            continue;
-        }
+        // The two sources are checked against each other for every contact, conductive or
+        // not: a disagreement means the dumps do not describe the same state.
         let (pa, pb) = (atoms.pos[a], atoms.pos[b]);
         let (ra, rb) = (atoms.radius[a], atoms.radius[b]);
         let dist =
@@ -148,6 +147,9 @@ fn pair_contacts(
             }
             None => from_pos,
         };
+        if parts.sigma[a] == 0.0 || parts.sigma[b] == 0.0 {
+            continue;
+        }
         if delta > 0.0 {
             out.push((a.min(b) as u32, a.max(b) as u32, delta));
         }

@@ -84,7 +84,7 @@ pub struct NetworkSpec {
     /// Deep-overlap policy for pair and wall contacts.
     pub deep_overlap: DeepOverlapPolicy,
     /// Largest allowed disagreement between a pair dump's `delta` and the overlap from the
-    /// atom positions, as a fraction of the smaller radius. Default 0.01.
+    /// atom positions, as a fraction of the smaller radius. Default 1e-3.
     pub contact_mismatch_tolerance: f64,
 }
 
@@ -353,7 +353,7 @@ impl Scene {
                 )));
             }
         };
-        let tol = raw.network.contact_mismatch_tolerance.unwrap_or(0.01);
+        let tol = raw.network.contact_mismatch_tolerance.unwrap_or(1e-3);
         positive(path, "network.contact_mismatch_tolerance", tol)?;
         let d = raw.dump;
         Ok(Scene {

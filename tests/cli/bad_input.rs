@@ -1,0 +1,296 @@
+//! Bad input: a clear message naming the file and line (or frame and particle), exit code 2,
+//! never a panic; a truncated last frame is skipped with a warning and the rest kept.
+
+use crate::common::*;
+
+fn fail(dir: &std::path::Path, cathode: &str, anode: &str) -> Run {
+    let r = run(&[
+        "process",
+        dir.to_str().unwrap(),
+        "--cathode",
+        cathode,
+        "--anode",
+        anode,
+    ]);
+    assert_eq!(
+        r.code,
+        2,
+        "expected exit 2 in {}; stdout {} stderr {}",
+        dir.display(),
+        r.stdout,
+        r.stderr
+    );
+
+    assert!(r.stderr.starts_with("error: "), "{}", r.stderr);
+    r
+}
+
+/// Copies the small LIGGGHTS fixture and edits one file.
+fn edited(file: &str, edit: impl Fn(String) -> String) -> tempfile::TempDir {
+    let dir = copy_fixture("liggghts_small");
+    let p = dir.path().join(file);
+    let text = std::fs::read_to_string(&p).unwrap();
+    let new = edit(text.clone());
+    assert_ne!(new, text, "the edit changed nothing");
+    std::fs::write(p, new).unwrap();
+    dir
+}
+
+/// Replaces the `col`-th column (0-based) of data line `line` (1-based) with `value`.
+fn set_field(text: String, line: usize, col: usize, value: &str) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut f: Vec<String> = lines[line - 1]
+        .split_whitespace()
+        .map(String::from)
+        .collect();
+    f[col] = value.to_string();
+    lines[line - 1] = f.join(" ") + " ";
+    lines.join("\n") + "\n"
+}
+
+#[test]
+fn truncated_last_frame_is_skipped_with_a_warning() {
+    let dir = copy_fixture("liggghts_small");
+    let p = dir.path().join("atoms_51000.liggghts");
+    let text = std::fs::read_to_string(&p).unwrap();
+    std::fs::write(&p, &text[..text.len() * 2 / 3]).unwrap();
+    let r = run(&[
+        "process",
+        dir.path().to_str().unwrap(),
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("warning: ")
+            && r.stderr.contains("atoms_51000.liggghts")
+            && r.stderr.contains("truncated"),
+        "{}",
+        r.stderr
+    );
+    let rows = r.rows();
+    assert_eq!(
+        rows.iter()
+            .map(|r| r["timestep"].as_str())
+            .collect::<Vec<_>>(),
+        ["50000", "50500"]
+    );
+    // Cut inside the header too.
+    std::fs::write(&p, &text[..40]).unwrap();
+    let r = run(&[
+        "process",
+        dir.path().to_str().unwrap(),
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(r.rows().len(), 2);
+}
+
+#[test]
+fn truncated_middle_frame_is_an_error_after_the_rows_before_it() {
+    let dir = copy_fixture("liggghts_small");
+    let p = dir.path().join("atoms_50500.liggghts");
+    let text = std::fs::read_to_string(&p).unwrap();
+    std::fs::write(&p, &text[..text.len() / 2]).unwrap();
+    let r = fail(dir.path(), "electrode", "base");
+    assert!(r.stderr.contains("atoms_50500.liggghts:1: frame at timestep 50500 is truncated: header announces 800 rows"), "{}", r.stderr);
+    assert_eq!(r.rows().len(), 1, "the row before the bad frame is kept");
+}
+
+#[test]
+fn malformed_values_name_file_and_line() {
+    let cases: Vec<(&str, Box<dyn Fn(String) -> String>, &str)> = vec![
+        (
+            "atoms_50500.liggghts",
+            Box::new(|t| set_field(t, 20, 2, "0.0.1")),
+            "atoms_50500.liggghts:20: expected x (a finite number), found \"0.0.1\"",
+        ),
+        (
+            "atoms_50500.liggghts",
+            Box::new(|t| set_field(t, 21, 4, "nan")),
+            "atoms_50500.liggghts:21: expected z (a finite number), found \"nan\"",
+        ),
+        (
+            "atoms_50500.liggghts",
+            Box::new(|t| set_field(t, 22, 5, "0")),
+            "atoms_50500.liggghts:22: particle 13 has radius 0 m; radii must be positive",
+        ),
+        (
+            "atoms_50500.liggghts",
+            Box::new(|t| set_field(t, 23, 5, "-0.005")),
+            "atoms_50500.liggghts:23: particle 14 has radius -0.005 m",
+        ),
+        (
+            "atoms_50500.liggghts",
+            Box::new(|t| set_field(t, 24, 0, "1")),
+            "atoms_50500.liggghts:24: duplicate particle id 1 (first on line 10)",
+        ),
+        (
+            "atoms_50500.liggghts",
+            Box::new(|t| {
+                let mut l: Vec<&str> = t.lines().collect();
+                let short = l[30]
+                    .rsplit_once(' ')
+                    .map(|x| x.0)
+                    .unwrap()
+                    .trim_end()
+                    .rsplit_once(' ')
+                    .unwrap()
+                    .0
+                    .to_string();
+                let owned: Vec<String> = l
+                    .drain(..)
+                    .map(String::from)
+                    .enumerate()
+                    .map(|(k, s)| if k == 30 { short.clone() } else { s })
+                    .collect();
+                owned.join("\n") + "\n"
+            }),
+            "atoms_50500.liggghts:31: expected 13 columns, found 12",
+        ),
+        (
+            "atoms_50500.liggghts",
+            Box::new(|t| {
+                t.replacen(
+                    "ITEM: NUMBER OF ATOMS\n800",
+                    "ITEM: NUMBER OF ATOMS\n80x",
+                    1,
+                )
+            }),
+            "atoms_50500.liggghts:4: expected a row count (integer)",
+        ),
+        (
+            "pairs.local",
+            Box::new(|t| set_field(t, 10, 6, "99999")),
+            "names particle id 99999, which is not in the atom dump",
+        ),
+        (
+            "walls.local",
+            Box::new(|t| set_field(t, 10, 8, "77777")),
+            "walls.local:10 names particle id 77777, which is not in the atom dump",
+        ),
+        (
+            "pairs.local",
+            Box::new(|t| set_field(t, 10, 13, "0.0004")),
+            "the dumps disagree",
+        ),
+    ];
+    for (file, edit, expected) in cases {
+        let dir = edited(file, edit);
+        let r = fail(dir.path(), "electrode", "base");
+        assert!(
+            r.stderr.contains(expected),
+            "{file}: expected {expected:?} in {}",
+            r.stderr
+        );
+        assert!(r.stderr.lines().count() <= 3, "{}", r.stderr);
+    }
+}
+
+#[test]
+fn duplicate_and_self_contacts_are_errors() {
+    let dir = edited("pairs.local", |t| {
+        let lines: Vec<&str> = t.lines().collect();
+        let mut out: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+        out[9] = lines[10].to_string();
+        out.join("\n") + "\n"
+    });
+    let r = fail(dir.path(), "electrode", "base");
+    assert!(
+        r.stderr.contains("is listed twice, at")
+            && r.stderr.contains("pairs.local:10")
+            && r.stderr.contains("pairs.local:11"),
+        "{}",
+        r.stderr
+    );
+    let dir = edited("pairs.local", |t| {
+        let f: Vec<String> = t
+            .lines()
+            .nth(9)
+            .unwrap()
+            .split_whitespace()
+            .map(String::from)
+            .collect();
+        set_field(t, 10, 7, &f[6])
+    });
+    let r = fail(dir.path(), "electrode", "base");
+    assert!(
+        r.stderr.contains("pairs.local:10 joins particle") && r.stderr.contains("to itself"),
+        "{}",
+        r.stderr
+    );
+}
+
+#[test]
+fn scene_mistakes() {
+    let dir = copy_fixture("liggghts_small");
+    let r = fail(dir.path(), "electrod", "base");
+    assert!(
+        r.stderr
+            .contains("no surface named \"electrod\"; the scene defines base, electrode"),
+        "{}",
+        r.stderr
+    );
+    let r = fail(dir.path(), "base", "base");
+    assert!(
+        r.stderr.contains("name two different surfaces"),
+        "{}",
+        r.stderr
+    );
+    let dir = edited("scene.toml", |t| {
+        t.replace("conductivity = 5000.0", "conductivty = 5000.0")
+    });
+    let r = fail(dir.path(), "electrode", "base");
+    assert!(
+        r.stderr.contains("scene.toml: TOML parse error at line")
+            && r.stderr
+                .contains("unknown field `conductivty`, expected one of"),
+        "{}",
+        r.stderr
+    );
+    let dir = edited("scene.toml", |t| t.replace("types = [2]", "types = [3]"));
+    let r = fail(dir.path(), "electrode", "base");
+    assert!(
+        r.stderr.contains(
+            "timestep 50000: particle 1 (line 10) has atom type 2, which no [materials] table"
+        ),
+        "{}",
+        r.stderr
+    );
+    let dir = edited("scene.toml", |t| {
+        t.replace("\"pairs.local\"", "\"pairz.local\"")
+    });
+    let r = fail(dir.path(), "electrode", "base");
+    assert!(
+        r.stderr
+            .contains("dump.pair_contacts = \"pairz.local\" matches no file"),
+        "{}",
+        r.stderr
+    );
+    let dir = edited("scene.toml", |t| {
+        t.replace("pair_keywords = [\"pos\", ", "pair_keywords = [")
+    });
+    let r = fail(dir.path(), "electrode", "base");
+    assert!(
+        r.stderr.contains(
+            "pairs.local:9: the dump has 14 columns but the scene's pair_keywords give 8"
+        ),
+        "{}",
+        r.stderr
+    );
+    let r = run(&[
+        "process",
+        "/nonexistent/dir",
+        "--cathode",
+        "a",
+        "--anode",
+        "b",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("scene file not found"), "{}", r.stderr);
+}

@@ -1,0 +1,146 @@
+//! Writing dumps and scenes, running the binary, reading its CSV.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// One particle of a generated frame: id, type, centre (m), radius (m).
+#[derive(Clone, Copy, Debug)]
+pub struct P {
+    pub id: u64,
+    pub kind: u32,
+    pub pos: [f64; 3],
+    pub r: f64,
+}
+
+/// A `dump custom` frame with full-precision numbers, as LIGGGHTS writes it with
+/// `dump_modify format` (trailing spaces included).
+pub fn atoms_frame(step: u64, parts: &[P]) -> String {
+    let mut s = format!(
+        "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n-1 1\n-1 1\n-1 1\nITEM: ATOMS id type x y z radius \n",
+        parts.len()
+    );
+    for p in parts {
+        writeln!(
+            s,
+            "{} {} {:.17e} {:.17e} {:.17e} {:.17e} ",
+            p.id, p.kind, p.pos[0], p.pos[1], p.pos[2], p.r
+        )
+        .unwrap();
+    }
+    s
+}
+
+/// A scene with `materials` given as TOML text and two planes `bottom` (z = z0, normal +z)
+/// and `top` (z = z1, normal −z).
+pub fn plane_scene(materials: &str, z0: f64, z1: f64, extra: &str) -> String {
+    format!(
+        "[dump]\ndt = 1e-5\n\n{materials}\n\n[surfaces.bottom]\nplane = {{ point = [0.0, 0.0, {z0:e}], normal = [0.0, 0.0, 1.0] }}\n\n[surfaces.top]\nplane = {{ point = [0.0, 0.0, {z1:e}], normal = [0.0, 0.0, -1.0] }}\n{extra}\n"
+    )
+}
+
+pub const ONE_MATERIAL: &str = "[materials.coke]\ntypes = [1]\nconductivity = 5000.0\n";
+
+pub fn rca() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rca"))
+}
+
+/// Output of a run.
+pub struct Run {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+impl Run {
+    pub fn rows(&self) -> Vec<HashMap<String, String>> {
+        parse_csv(&self.stdout)
+    }
+}
+
+pub fn run(args: &[&str]) -> Run {
+    let out = rca().args(args).output().expect("running rca");
+    let run = Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    };
+    assert!(
+        !run.stderr.contains("panicked"),
+        "rca panicked: {}",
+        run.stderr
+    );
+    run
+}
+
+/// Runs `rca process DIR --cathode bottom --anode top`, asserting success.
+pub fn process_ok(dir: &Path, extra: &[&str]) -> Vec<HashMap<String, String>> {
+    let d = dir.to_string_lossy().into_owned();
+    let mut args = vec![
+        "process",
+        d.as_str(),
+        "--cathode",
+        "bottom",
+        "--anode",
+        "top",
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    assert_eq!(r.code, 0, "stderr: {}", r.stderr);
+    r.rows()
+}
+
+pub fn parse_csv(text: &str) -> Vec<HashMap<String, String>> {
+    let mut lines = text.lines();
+    let Some(head) = lines.next() else {
+        return Vec::new();
+    };
+    let cols: Vec<&str> = head.split(',').collect();
+    lines
+        .map(|l| {
+            cols.iter()
+                .map(|c| c.to_string())
+                .zip(l.split(',').map(str::to_string))
+                .collect()
+        })
+        .collect()
+}
+
+pub fn num(row: &HashMap<String, String>, col: &str) -> f64 {
+    row[col]
+        .parse()
+        .unwrap_or_else(|_| panic!("column {col} = {:?} is not a number", row[col]))
+}
+
+/// A scratch directory with a scene and one dump file per frame.
+pub fn scratch(scene: &str, frames: &[String]) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("scene.toml"), scene).unwrap();
+    for (k, f) in frames.iter().enumerate() {
+        std::fs::write(dir.path().join(format!("dump_{k}.liggghts")), f).unwrap();
+    }
+    dir
+}
+
+pub fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(name)
+}
+
+/// Copies a fixture directory into a scratch directory.
+pub fn copy_fixture(name: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for e in std::fs::read_dir(fixture(name)).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), dir.path().join(e.file_name())).unwrap();
+    }
+    dir
+}
+
+/// `artanh(x)/(π σ r)`, the naive half-term, for references where it is well conditioned.
+pub fn half(x: f64, sigma: f64, r: f64) -> f64 {
+    x.atanh() / (std::f64::consts::PI * sigma * r)
+}

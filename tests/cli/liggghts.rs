@@ -1,0 +1,177 @@
+//! The committed output of a real Debian LIGGGHTS 3.8 run (fixtures/README.md).
+
+use std::collections::BTreeSet;
+
+use rca_contacts::find_pairs;
+use rca_dump::{FrameReader, LocalLayout, LocalSource, parse_atoms, parse_pairs};
+
+use crate::common::*;
+
+fn process(dir: &str, extra: &[&str]) -> Run {
+    let mut args = vec![
+        "process",
+        dir,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    r
+}
+
+#[test]
+fn geometric_contacts_equal_liggghts_pair_list() {
+    for (name, atoms_file) in [
+        ("liggghts_small", "atoms_50000.liggghts"),
+        ("liggghts_tiny", "atoms.liggghts"),
+    ] {
+        let dir = fixture(name);
+        let atoms_raw = FrameReader::open(&dir.join(atoms_file))
+            .unwrap()
+            .next()
+            .unwrap()
+            .unwrap();
+        let atoms = parse_atoms(&atoms_raw).unwrap();
+        let layout = LocalLayout::from_keywords(
+            LocalSource::Pair,
+            &["pos", "id", "force", "contactArea", "delta"],
+        )
+        .unwrap();
+        let pairs_raw = FrameReader::open(&dir.join("pairs.local"))
+            .unwrap()
+            .map(Result::unwrap)
+            .find(|f| f.timestep == atoms.timestep)
+            .unwrap();
+        let pairs = parse_pairs(&pairs_raw, &layout).unwrap();
+        let all: Vec<u32> = (0..atoms.ids.len() as u32).collect();
+        let found = find_pairs(&atoms.pos, &atoms.radius, &all);
+        let ours: BTreeSet<(u64, u64)> = found
+            .iter()
+            .map(|c| {
+                let (a, b) = (atoms.ids[c.i as usize], atoms.ids[c.j as usize]);
+                (a.min(b), a.max(b))
+            })
+            .collect();
+        let theirs: BTreeSet<(u64, u64)> = pairs
+            .id_i
+            .iter()
+            .zip(&pairs.id_j)
+            .map(|(&a, &b)| (a.min(b), a.max(b)))
+            .collect();
+        assert!(theirs.len() > 300, "{name}: {}", theirs.len());
+        assert_eq!(
+            ours, theirs,
+            "{name}: geometric and LIGGGHTS contact sets differ"
+        );
+        // And the overlaps agree with LIGGGHTS' own delta.
+        let delta = pairs.delta.as_ref().unwrap();
+        for c in &found {
+            let (a, b) = (atoms.ids[c.i as usize], atoms.ids[c.j as usize]);
+            let k = (0..pairs.id_i.len())
+                .find(|&k| {
+                    (pairs.id_i[k], pairs.id_j[k]) == (a, b)
+                        || (pairs.id_i[k], pairs.id_j[k]) == (b, a)
+                })
+                .unwrap();
+            assert!(
+                (c.delta - delta[k]).abs() < 1e-15,
+                "{name}: {a}-{b}: {} vs {}",
+                c.delta,
+                delta[k]
+            );
+        }
+    }
+}
+
+#[test]
+fn resistance_from_either_contact_source_agrees() {
+    for name in ["liggghts_small", "liggghts_tiny"] {
+        let with_dump = process(fixture(name).to_str().unwrap(), &[]).rows();
+        let dir = copy_fixture(name);
+        let scene = std::fs::read_to_string(dir.path().join("scene.toml")).unwrap();
+        let geometric: String = scene
+            .lines()
+            .filter(|l| !l.starts_with("pair_"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        std::fs::write(dir.path().join("scene.toml"), geometric).unwrap();
+        let from_positions = process(dir.path().to_str().unwrap(), &[]).rows();
+        assert_eq!(with_dump.len(), from_positions.len());
+        assert!(!with_dump.is_empty());
+        for (a, b) in with_dump.iter().zip(&from_positions) {
+            assert_eq!(a["connected"], "true", "{name}");
+            let (ra, rb) = (num(a, "resistance_ohm"), num(b, "resistance_ohm"));
+            assert!(
+                (ra - rb).abs() / ra < 1e-12,
+                "{name}: pair dump {ra} vs positions {rb}"
+            );
+            assert_eq!(a["n_contacts"], b["n_contacts"]);
+            assert!(num(a, "current_imbalance") < 1e-9);
+            assert!(num(a, "n_cathode") > 0.0 && num(a, "n_anode") > 0.0);
+        }
+    }
+}
+
+#[test]
+fn gzip_and_thread_count_give_identical_bytes() {
+    let reference = process(
+        fixture("liggghts_small").to_str().unwrap(),
+        &["--threads", "1"],
+    )
+    .stdout;
+    let two = process(
+        fixture("liggghts_small").to_str().unwrap(),
+        &["--threads", "2"],
+    )
+    .stdout;
+    assert_eq!(reference, two);
+    let dir = copy_fixture("liggghts_small");
+    for f in [
+        "atoms_50000.liggghts",
+        "atoms_50500.liggghts",
+        "atoms_51000.liggghts",
+        "pairs.local",
+        "walls.local",
+    ] {
+        let p = dir.path().join(f);
+        let data = std::fs::read(&p).unwrap();
+        let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+        std::io::Write::write_all(&mut enc, &data).unwrap();
+        std::fs::write(dir.path().join(format!("{f}.gz")), enc.finish().unwrap()).unwrap();
+        std::fs::remove_file(p).unwrap();
+    }
+    let scene = std::fs::read_to_string(dir.path().join("scene.toml"))
+        .unwrap()
+        .replace("\"atoms_*.liggghts\"", "\"atoms_*.liggghts.gz\"")
+        .replace("\"pairs.local\"", "\"pairs.local.gz\"")
+        .replace("\"walls.local\"", "\"walls.local.gz\"");
+    std::fs::write(dir.path().join("scene.toml"), scene).unwrap();
+    let gz = process(dir.path().to_str().unwrap(), &["--threads", "2"]).stdout;
+    assert_eq!(reference, gz);
+    assert_eq!(reference.lines().count(), 4);
+}
+
+#[test]
+fn dumps_given_as_file_or_glob_and_output_file() {
+    let dir = fixture("liggghts_small");
+    let all = process(dir.to_str().unwrap(), &[]).stdout;
+    let glob = format!("{}/atoms_5*.liggghts", dir.display());
+    assert_eq!(process(&glob, &[]).stdout, all);
+    let one = process(dir.join("atoms_50500.liggghts").to_str().unwrap(), &[]).rows();
+    assert_eq!(one.len(), 1);
+    assert_eq!(one[0]["timestep"], "50500");
+    let out = tempfile::tempdir().unwrap();
+    let csv = out.path().join("r.csv");
+    let r = process(
+        dir.to_str().unwrap(),
+        &["-o", csv.to_str().unwrap(), "--timings"],
+    );
+    assert!(r.stdout.is_empty());
+    let rows = parse_csv(&std::fs::read_to_string(&csv).unwrap());
+    assert_eq!(rows.len(), 3);
+    assert!(num(&rows[0], "solve_s") >= 0.0 && num(&rows[0], "parse_s") > 0.0);
+}

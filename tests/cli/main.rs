@@ -1,0 +1,8 @@
+//! End-to-end tests: every test runs the `rca` binary on dumps written to a temporary
+//! directory or on the committed LIGGGHTS fixtures, and checks the CSV it writes.
+
+mod analytic;
+mod bad_input;
+mod common;
+mod liggghts;
+mod random_packing;

@@ -1,0 +1,168 @@
+//! A random polydisperse packing against an independent reference: brute-force contacts,
+//! the textbook form of eq. 14, and a dense Gaussian elimination of the full Laplacian.
+
+use crate::common::*;
+
+/// A small deterministic generator (SplitMix64), so the test needs no RNG crate.
+struct Mix(u64);
+
+impl Mix {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// R between the planes z = z0 (V = 1) and z = z1 (V = 0), computed densely.
+fn dense_reference(parts: &[P], sigma_of: &dyn Fn(u32) -> f64, z0: f64, z1: f64) -> f64 {
+    let cond: Vec<usize> = (0..parts.len())
+        .filter(|&k| sigma_of(parts[k].kind) > 0.0)
+        .collect();
+    let n = cond.len();
+    // Nodes 0..n particles, n = cathode, n + 1 = anode.
+    let mut g = vec![vec![0.0f64; n + 2]; n + 2];
+    let link = |g: &mut Vec<Vec<f64>>, a: usize, b: usize, c: f64| {
+        g[a][b] += c;
+        g[b][a] += c;
+    };
+    for (x, &a) in cond.iter().enumerate() {
+        let (pa, ra, sa) = (parts[a].pos, parts[a].r, sigma_of(parts[a].kind));
+        for (y, &b) in cond.iter().enumerate().skip(x + 1) {
+            let (pb, rb, sb) = (parts[b].pos, parts[b].r, sigma_of(parts[b].kind));
+            let rij = ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2))
+                .sqrt();
+            if rij < ra + rb {
+                let di = (ra * ra - rb * rb + rij * rij) / (2.0 * rij);
+                let dj = rij - di;
+                link(
+                    &mut g,
+                    x,
+                    y,
+                    1.0 / (half(di / ra, sa, ra) + half(dj / rb, sb, rb)),
+                );
+            }
+        }
+        let d_bottom = pa[2] - z0;
+        assert!(
+            d_bottom > 0.0 && z1 - pa[2] > 0.0,
+            "the reference needs every centre between the planes"
+        );
+        if d_bottom < ra {
+            link(&mut g, x, n, 1.0 / half(d_bottom / ra, sa, ra));
+        }
+        let d_top = z1 - pa[2];
+        if d_top < ra {
+            link(&mut g, x, n + 1, 1.0 / half(d_top / ra, sa, ra));
+        }
+    }
+    // Keep the nodes reachable from a terminal (others would make the system singular).
+    let mut seen = vec![false; n + 2];
+    let mut stack = vec![n, n + 1];
+    while let Some(v) = stack.pop() {
+        if !std::mem::replace(&mut seen[v], true) {
+            stack.extend((0..n + 2).filter(|&w| g[v][w] > 0.0 && !seen[w]));
+        }
+    }
+    let free: Vec<usize> = (0..n).filter(|&v| seen[v]).collect();
+    let m = free.len();
+    // A v = b with A the Laplacian restricted to free nodes, b = conductance to the cathode.
+    let mut a = vec![vec![0.0f64; m + 1]; m];
+    for (i, &u) in free.iter().enumerate() {
+        a[i][i] = g[u].iter().sum();
+        for (j, &w) in free.iter().enumerate() {
+            if i != j {
+                a[i][j] = -g[u][w];
+            }
+        }
+        a[i][m] = g[u][n];
+    }
+    for c in 0..m {
+        let p = (c..m)
+            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+            .unwrap();
+        a.swap(c, p);
+        for r in c + 1..m {
+            let f = a[r][c] / a[c][c];
+            if f != 0.0 {
+                for k in c..=m {
+                    a[r][k] -= f * a[c][k];
+                }
+            }
+        }
+    }
+    let mut v = vec![0.0; m];
+    for c in (0..m).rev() {
+        let s: f64 = (c + 1..m).map(|k| a[c][k] * v[k]).sum();
+        v[c] = (a[c][m] - s) / a[c][c];
+    }
+    // Current into the anode.
+    let i_anode: f64 = free
+        .iter()
+        .zip(&v)
+        .map(|(&u, &vu)| g[u][n + 1] * vu)
+        .sum::<f64>()
+        + g[n][n + 1];
+    1.0 / i_anode
+}
+
+#[test]
+fn random_packing_matches_dense_reference_and_balances() {
+    for seed in [1u64, 2, 3] {
+        let mut rng = Mix(seed);
+        let spacing = 0.02;
+        let mut parts = Vec::new();
+        for i in 0..5 {
+            for j in 0..5 {
+                for k in 0..8 {
+                    let jit = |rng: &mut Mix| (rng.next() - 0.5) * 0.002;
+                    let pos = [
+                        i as f64 * spacing + jit(&mut rng),
+                        j as f64 * spacing + jit(&mut rng),
+                        0.01 + k as f64 * spacing + jit(&mut rng),
+                    ];
+                    let r = 0.0096 + 0.0024 * rng.next();
+                    let kind = if rng.next() < 0.75 { 1 } else { 2 };
+                    parts.push(P {
+                        id: 1 + parts.len() as u64 * 3,
+                        kind,
+                        pos,
+                        r,
+                    });
+                }
+            }
+        }
+        // Planes 8.5 mm from the outer layers' nominal centres: most end particles touch.
+        let (z0, z1) = (0.0015, 0.01 + 7.0 * spacing + 0.0085);
+        let materials =
+            "[materials.coke]\ntypes = [1]\nconductivity = 5000.0\n[materials.ore]\ntypes = [2]\n";
+        let dir = scratch(
+            &plane_scene(materials, z0, z1, ""),
+            &[atoms_frame(0, &parts)],
+        );
+        let row = &process_ok(dir.path(), &[])[0];
+        assert_eq!(
+            row["connected"], "true",
+            "seed {seed}: the packing should percolate"
+        );
+        let got = num(row, "resistance_ohm");
+        let reference = dense_reference(&parts, &|t| if t == 1 { 5000.0 } else { 0.0 }, z0, z1);
+        let rel = (got - reference).abs() / reference;
+        assert!(
+            rel < 1e-10,
+            "seed {seed}: rca {got} vs dense {reference} (rel {rel:e})"
+        );
+        assert!(
+            num(row, "current_imbalance") < 1e-9,
+            "seed {seed}: {}",
+            row["current_imbalance"]
+        );
+        assert!(num(row, "residual") < 1e-14);
+        assert!(
+            num(row, "n_network") < num(row, "n_conductive"),
+            "some conductive particles are pruned"
+        );
+    }
+}
