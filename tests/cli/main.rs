@@ -1,7 +1,7 @@
 //! End-to-end tests: every test runs the `rca` binary on dumps written to a temporary
+//! directory or on the committed LIGGGHTS fixtures, and checks the CSV it writes.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::type_complexity)]
-//! directory or on the committed LIGGGHTS fixtures, and checks the CSV it writes.
 
 mod analytic;
 mod bad_input;
