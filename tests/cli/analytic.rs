@@ -157,7 +157,7 @@ fn modulus_correction_uses_the_pairwise_effective_modulus() {
     let wall_b = half(1.0 - delta_w * f_wall(cb) / R, 2000.0, R);
     let exact = (n - 1) as f64 * pair + wall_a + wall_b;
     assert!(rel(got, exact) < 1e-12, "{got} vs {exact}");
-    // The base-case factor of MODEL.md §2, for the record.
+    // The base-case factor of docs/model.md §2, for the record.
     assert!(
         (((2.0 * compliance(400e6, 0.25)) / (2.0 * sim)).powf(2.0 / 3.0) - 0.0539).abs() < 5e-5
     );

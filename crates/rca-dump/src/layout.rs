@@ -2,7 +2,7 @@
 //!
 //! `dump local` names its columns only `c_ID[k]`, so the meaning of each column must come from
 //! the keywords the deck gave the compute. LIGGGHTS 3.8 writes them in a fixed order whatever
-//! order the keywords are given in (`compute_pair_gran_local.cpp`; LIGGGHTS.md §2b):
+//! order the keywords are given in (`compute_pair_gran_local.cpp`; docs/liggghts.md §2b):
 //!
 //! `pos`(6) · `vel`(6) · `id`(3) · `force`(3) · `force_normal`(3) · `force_tangential`(3) ·
 //! `torque`(3) · `torque_normal`(3) · `torque_tangential`(3) · `history`(3 for `tangential
@@ -136,7 +136,7 @@ mod tests {
 
     #[test]
     fn measured_layouts() {
-        // LIGGGHTS.md §2b: pos id force contactArea delta → 14 columns:
+        // docs/liggghts.md §2b: pos id force contactArea delta → 14 columns:
         // xi yi zi xj yj zj id_i id_j periodic fx fy fz contactArea delta.
         let l = LocalLayout::from_keywords(
             LocalSource::Pair,

@@ -1,4 +1,4 @@
-//! Young's-modulus correction of DEM overlaps (MODEL.md §2, eqs. 15–16).
+//! Young's-modulus correction of DEM overlaps (docs/model.md §2, eqs. 15–16).
 //!
 //! DEM runs use a softened Young's modulus, so overlaps are too large. Holding the Hertz
 //! normal force `F = 4/3 Y* sqrt(R*) δ^{3/2}` fixed, the overlap scales as `Y*^{-2/3}`:
@@ -60,7 +60,7 @@ mod tests {
 
     #[test]
     fn base_case_factor_is_0_0539() {
-        // MODEL.md §2: Y_sim = 5 MPa, Y_true = 400 MPa, ν = 0.25 for both → (5/400)^{2/3}.
+        // docs/model.md §2: Y_sim = 5 MPa, Y_true = 400 MPa, ν = 0.25 for both → (5/400)^{2/3}.
         let sim = props(5e6, 0.25);
         let tru = props(400e6, 0.25);
         let f = overlap_correction_factor(sim, sim, tru, tru);

@@ -1,5 +1,5 @@
-//! Constriction resistance of touching spheres (MODEL.md §1, eq. 14) and of a sphere against
-//! a flat conducting wall (MODEL.md §3.5).
+//! Constriction resistance of touching spheres (docs/model.md §1, eq. 14) and of a sphere against
+//! a flat conducting wall (docs/model.md §3.5).
 //!
 //! For spheres `i`, `j` with radii `r_i`, `r_j`, centre distance `r_ij` and overlap
 //! `δ = r_i + r_j − r_ij > 0`, the contact plane lies at `d_i` from centre `i`, and
@@ -167,7 +167,7 @@ pub fn pair_resistance(
 
 /// Half-term resistance in Ω of a sphere of radius `r` (m) and conductivity `sigma` (S/m)
 /// against a flat wall, with overlap `delta = r − d` (m), `d` the centre-to-wall distance:
-/// `artanh(d/r)/(π σ r)` (MODEL.md §3.5, the wall as an infinite flat body).
+/// `artanh(d/r)/(π σ r)` (docs/model.md §3.5, the wall as an infinite flat body).
 ///
 /// `Ok(None)` when `delta ≤ 0` (not touching). A centre on or behind the wall (`delta ≥ r`)
 /// is deep: under `Clamp` it gives an ideal contact (`ohm = 0`, `deep = true`).

@@ -7,7 +7,7 @@
 //! the rest to [`rca_solver`] as a [`GroundedNetwork`].
 
 use petgraph::unionfind::UnionFind;
-use rca_solver::{GroundedNetwork, GroundedNetworkBuilder, Terminal};
+use rca_solver::{GroundedNetwork, GroundedNetworkBuilder, SolveError, Terminal};
 
 /// How a particle is attached to an electrode.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,9 +67,30 @@ const ANODE: usize = 1;
 impl ContactNetwork {
     /// Reduces the network to the part that carries current.
     ///
-    /// Edges must have positive finite conductance; this is checked again by the solver.
-    pub fn reduce(&self) -> (Reduction, ReductionStats) {
+    /// Edges must have positive finite conductance between distinct nodes; a bad one is
+    /// returned as the solver's [`SolveError`].
+    pub fn reduce(&self) -> Result<(Reduction, ReductionStats), SolveError> {
         let n = self.n_nodes;
+        let attached = self
+            .cathode
+            .iter()
+            .chain(&self.anode)
+            .filter_map(|&(row, a)| match a {
+                Attachment::Conductance(g) => Some((row, row, g)),
+                Attachment::Ideal => None,
+            });
+        for (edge, (a, b, g)) in self.edges.iter().copied().chain(attached).enumerate() {
+            let bad_node = a as usize >= n || b as usize >= n;
+            let is_edge = edge < self.edges.len();
+            if !(g.is_finite() && g > 0.0) || bad_node || (is_edge && a == b) {
+                return Err(SolveError::BadEdge {
+                    edge,
+                    a: a as usize,
+                    b: b as usize,
+                    g,
+                });
+            }
+        }
         // Graph nodes: 0 = cathode, 1 = anode, 2 + k = row k.
         let g_of = |row: u32| row as usize + 2;
         // Ideal attachments map rows onto the electrode node.
@@ -84,10 +105,10 @@ impl ContactNetwork {
             }
         }
         if let Some(node) = ideal.iter().position(|f| f[0] && f[1]) {
-            return (
+            return Ok((
                 Reduction::Short { node: node as u32 },
                 ReductionStats::default(),
-            );
+            ));
         }
         // All edges in graph-node space, electrodes included, parallel edges merged.
         let mut all: Vec<(usize, usize, f64)> =
@@ -122,8 +143,9 @@ impl ContactNetwork {
             uf.union(a, b);
         }
         if !uf.equiv(CATHODE, ANODE) {
-            return (Reduction::Open, ReductionStats::default());
+            return Ok((Reduction::Open, ReductionStats::default()));
         }
+
         let root = uf.find(CATHODE);
         let mut alive: Vec<bool> = (0..n + 2)
             .map(|v| v >= 2 && merged[v] == v && uf.find(v) == root)
@@ -204,12 +226,9 @@ impl ContactNetwork {
             n_dangling,
             n_network: nodes.len(),
         };
-        match b.build() {
-            Ok(grounded) => (Reduction::Connected { grounded, nodes }, stats),
-            // Pruning keeps the cathode–anode component connected, so this cannot be a floating
-            // node; a bad conductance is reported by the caller's own checks first.
-            Err(_) => (Reduction::Open, stats),
-        }
+        // Pruning keeps only the cathode–anode component, so no node floats here.
+        let grounded = b.build()?;
+        Ok((Reduction::Connected { grounded, nodes }, stats))
     }
 }
 
@@ -219,7 +238,7 @@ mod tests {
     use rca_solver::SolveOptions;
 
     fn resistance(net: &ContactNetwork) -> (Option<f64>, ReductionStats) {
-        let (r, s) = net.reduce();
+        let (r, s) = net.reduce().unwrap();
         match r {
             Reduction::Open => (None, s),
             Reduction::Short { .. } => (Some(0.0), s),
@@ -273,7 +292,10 @@ mod tests {
         assert!((resistance(&net).0.unwrap() - 1.0).abs() < 1e-15);
         // A particle touching both electrodes ideally shorts them.
         net.anode.push((0, Attachment::Ideal));
-        assert!(matches!(net.reduce().0, Reduction::Short { node: 0 }));
+        assert!(matches!(
+            net.reduce().unwrap().0,
+            Reduction::Short { node: 0 }
+        ));
         // Touching both through half-terms: the two in series, in parallel with the rest.
         let both = ContactNetwork {
             n_nodes: 1,

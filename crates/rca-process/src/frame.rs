@@ -82,14 +82,43 @@ fn classify(cfg: &FrameConfig<'_>, atoms: &AtomFrame) -> Result<Particles, Proce
     })
 }
 
+/// Box length (m) of each periodic axis (`pp` boundary flags), `None` for the others.
+fn periodic_lengths(atoms: &AtomFrame) -> Result<[Option<f64>; 3], ProcessError> {
+    let b = &atoms.box_bounds;
+    let mut out = [None; 3];
+    for (axis, flag) in b.flags.iter().enumerate().take(3) {
+        if flag.starts_with('p') {
+            out[axis] = Some(b.bounds[axis][1] - b.bounds[axis][0]);
+        }
+    }
+    if b.tilt.is_some() && out.iter().any(Option::is_some) {
+        return Err(frame_err(
+            atoms,
+            "triclinic periodic boxes are not supported".to_string(),
+        ));
+    }
+    Ok(out)
+}
+
 /// Conductive–conductive contacts `(i, j, δ_sim)` from the pair dump or from geometry.
+
 fn pair_contacts(
     cfg: &FrameConfig<'_>,
     atoms: &AtomFrame,
     parts: &Particles,
     pairs: Option<rca_dump::PairFrame>,
 ) -> Result<Vec<(u32, u32, f64)>, ProcessError> {
+    let periodic = periodic_lengths(atoms)?;
     let Some(p) = pairs else {
+        if periodic.iter().any(Option::is_some) {
+            return Err(frame_err(
+                atoms,
+                format!(
+                    "the box is periodic ({}); the geometric contact search does not wrap around periodic boundaries, so name the pair contact dump in [dump] pair_contacts",
+                    atoms.box_bounds.flags.join(" ")
+                ),
+            ));
+        }
         return Ok(find_pairs(&atoms.pos, &atoms.radius, &parts.conductive)
             .into_iter()
             .map(|c| (c.i, c.j, c.delta))
@@ -128,9 +157,15 @@ fn pair_contacts(
         // not: a disagreement means the dumps do not describe the same state.
         let (pa, pb) = (atoms.pos[a], atoms.pos[b]);
         let (ra, rb) = (atoms.radius[a], atoms.radius[b]);
-        let dist =
-            ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2)).sqrt();
-        let from_pos = ra + rb - dist;
+        let mut d2 = 0.0;
+        for axis in 0..3 {
+            let mut d = pa[axis] - pb[axis];
+            if let Some(len) = periodic[axis] {
+                d -= len * (d / len).round(); // minimum image
+            }
+            d2 += d * d;
+        }
+        let from_pos = ra + rb - d2.sqrt();
         let delta = match &p.delta {
             Some(d) => {
                 let d = d[k];
@@ -278,7 +313,8 @@ fn attachments(
             }
             out.push((
                 c.i,
-                if h.ohm > 0.0 {
+                // A half-term too small to invert is an ideal contact for all purposes.
+                if (1.0 / h.ohm).is_finite() {
                     Attachment::Conductance(1.0 / h.ohm)
                 } else {
                     Attachment::Ideal
@@ -336,7 +372,17 @@ pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, P
             if r.deep {
                 n_deep += 1;
             }
-            edges.push((i, j, 1.0 / r.ohm));
+            let g = 1.0 / r.ohm;
+            if !g.is_finite() {
+                return Err(frame_err(
+                    &atoms,
+                    format!(
+                        "contact {}–{}: resistance {:e} Ω is too small to invert",
+                        atoms.ids[a], atoms.ids[b], r.ohm
+                    ),
+                ));
+            }
+            edges.push((i, j, g));
         }
     }
     let cath = surface_contacts(cfg.cathode, &atoms, &parts, walls.as_ref())?;
@@ -352,7 +398,10 @@ pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, P
         anode,
     };
     let n_contacts = net.edges.len();
-    let (reduction, stats) = net.reduce();
+    let (reduction, stats) = net
+        .reduce()
+        .map_err(|e| frame_err(&atoms, format!("contact network: {e}")))?;
+
     let t3 = Instant::now();
 
     let mut row = Row {

@@ -168,19 +168,25 @@ pub fn run(
                     break;
                 }
             };
-            let local = |s: &mut Option<LocalStream>| -> Result<Option<RawFrame>, ProcessError> {
+            // Outer error: the dump could not be read (fatal). Inner error: it has no frame
+            // for this timestep (a warning on the last frame, fatal before it).
+            type Took = Result<Option<RawFrame>, ProcessError>;
+            let take = |s: &mut Option<LocalStream>| -> Result<Took, ProcessError> {
                 match s {
-                    None => Ok(None),
-                    Some(s) => match s.take(raw.timestep)? {
+                    None => Ok(Ok(None)),
+                    Some(s) => Ok(match s.take(raw.timestep)? {
                         Some(f) => Ok(Some(f)),
                         None => Err(s.missing(&raw)),
-                    },
+                    }),
                 }
             };
-            let p = local(&mut pairs);
-            let w = p.as_ref().ok().map(|_| local(&mut walls));
-            match (p, w) {
-                (Ok(p), Some(Ok(w))) => batch.push((
+            let got = take(&mut pairs).and_then(|p| Ok((p, take(&mut walls)?)));
+            match got {
+                Err(e) => {
+                    pending = Some(e);
+                    break;
+                }
+                Ok((Ok(p), Ok(w))) => batch.push((
                     FrameInput {
                         atoms: raw,
                         pairs: p,
@@ -188,18 +194,17 @@ pub fn run(
                     },
                     is_last,
                 )),
-                (Err(e), _) | (_, Some(Err(e))) => {
+                Ok((Err(missing), _)) | Ok((_, Err(missing))) => {
                     if is_last {
                         on_event(RunEvent::Warning(format!(
-                            "{e}; skipping this last frame (still being written?)"
+                            "{missing}; skipping this last frame (still being written?)"
                         )));
                         summary.skipped += 1;
                     } else {
-                        pending = Some(e);
+                        pending = Some(missing);
                     }
                     break;
                 }
-                (Ok(_), None) => unreachable!("walls are read whenever pairs succeed"),
             }
         }
         let results: Vec<Result<crate::Row, ProcessError>> = batch

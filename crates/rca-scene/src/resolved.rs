@@ -70,7 +70,7 @@ pub struct Report {
 /// How particle–electrode contacts conduct (`[network] electrode_contact`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ElectrodeContact {
-    /// The particle's half-term against a flat wall (MODEL.md §3.5). Default.
+    /// The particle's half-term against a flat wall (docs/model.md §3.5). Default.
     HalfTerm,
     /// The particle is at the electrode's potential.
     Ideal,
@@ -140,29 +140,34 @@ fn elastic(
 ) -> Result<(Option<ElasticProps>, Option<ElasticProps>), SceneError> {
     let sim_y = sim_y.or(global.youngs_modulus);
     let sim_nu = sim_nu.or(global.poisson_ratio);
-    let sim = match (sim_y, sim_nu) {
-        (Some(y), nu) => Some(ElasticProps {
-            youngs_modulus: positive(path, &format!("{table}: DEM youngs_modulus"), y)?,
-            poisson_ratio: poisson(
-                path,
-                &format!("{table}: DEM poisson_ratio"),
-                nu.unwrap_or(0.25),
-            )?,
-        }),
-        (None, _) => None,
+    let invalid = |message: String| SceneError::Invalid {
+        path: path.to_path_buf(),
+        message,
     };
-    let real = match y {
-        None => {
-            if nu.is_some() && sim.is_none() {
-                return Err(SceneError::Invalid {
-                    path: path.to_path_buf(),
-                    message: format!(
-                        "{table}: poisson_ratio without a youngs_modulus has no effect; remove it or give youngs_modulus"
-                    ),
-                });
-            }
-            None
+    let sim = match (sim_y, sim_nu) {
+        (Some(y), Some(nu)) => Some(ElasticProps {
+            youngs_modulus: positive(path, &format!("{table}: DEM youngs_modulus"), y)?,
+            poisson_ratio: poisson(path, &format!("{table}: DEM poisson_ratio"), nu)?,
+        }),
+        (Some(_), None) => {
+            return Err(invalid(format!(
+                "{table}: the DEM's youngs_modulus is known but not its poisson_ratio; set [simulation] poisson_ratio or {table}.sim_poisson_ratio"
+            )));
         }
+        (None, Some(_)) => {
+            return Err(invalid(format!(
+                "{table}: the DEM's poisson_ratio is given without its youngs_modulus; set [simulation] youngs_modulus or {table}.sim_youngs_modulus"
+            )));
+        }
+        (None, None) => None,
+    };
+    let real = match y.or(nu.and(sim.map(|s| s.youngs_modulus))) {
+        None if nu.is_some() => {
+            return Err(invalid(format!(
+                "{table}: poisson_ratio (the real value) needs the DEM's moduli too: set [simulation] youngs_modulus and poisson_ratio"
+            )));
+        }
+        None => None,
         Some(y) => {
             let Some(sim) = sim else {
                 return Err(SceneError::Invalid {
@@ -293,6 +298,9 @@ impl Scene {
                 }
                 Some(Geometry::Cylinder(c)) => {
                     positive(path, &format!("{table}.cylinder.radius"), c.radius)?;
+                    if !c.axis.iter().all(|v| v.is_finite()) {
+                        return Err(invalid(format!("{table}.cylinder needs a finite axis")));
+                    }
                     Some(Geometry::Cylinder(c))
                 }
                 None => None,
@@ -356,6 +364,25 @@ impl Scene {
         let tol = raw.network.contact_mismatch_tolerance.unwrap_or(1e-3);
         positive(path, "network.contact_mismatch_tolerance", tol)?;
         let d = raw.dump;
+        for (kw, files, name) in [
+            (&d.pair_keywords, &d.pair_contacts, "pair"),
+            (&d.wall_keywords, &d.wall_contacts, "wall"),
+        ] {
+            if kw.is_some() && files.is_none() {
+                return Err(invalid(format!(
+                    "dump.{name}_keywords is given but dump.{name}_contacts is not; name the {name} contact dump files or remove the keywords"
+                )));
+            }
+        }
+        if d.wall_contacts.is_none()
+            && let Some(s) = surfaces.values().find(|s| s.geometry.is_none())
+        {
+            return Err(invalid(format!(
+                "surfaces.{} is given only by a mesh index, so it needs the wall contact dump: set dump.wall_contacts (or give the surface a shape)",
+                s.name
+            )));
+        }
+
         Ok(Scene {
             path: path.to_path_buf(),
             dump: DumpSpec {
@@ -411,7 +438,7 @@ impl Scene {
         }
     }
 
-    /// Overlap correction factor for material `m` against `surface` (MODEL.md §2, the wall
+    /// Overlap correction factor for material `m` against `surface` (docs/model.md §2, the wall
     /// with its own moduli); 1 when a DEM modulus is unknown.
     pub fn wall_correction(&self, m: usize, surface: &Surface) -> f64 {
         let mat = &self.materials[m];
@@ -537,6 +564,24 @@ series = 2
             e.contains("materials.a.conductivity must be a positive number"),
             "{e}"
         );
+        let e = parse("[surfaces.s]\nmesh = 2\n").unwrap_err().to_string();
+        assert!(e.contains("needs the wall contact dump"), "{e}");
+        let e = parse("[dump]\npair_keywords = [\"id\"]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pair_contacts is not"), "{e}");
+        let e = parse("[simulation]\nyoungs_modulus = 5e6\n[materials.a]\ntypes = [1]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not its poisson_ratio"), "{e}");
+        let e = parse("[materials.a]\ntypes = [1]\npoisson_ratio = 0.3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("needs the DEM's moduli"), "{e}");
+        // A real Poisson ratio alone changes Y* (the real Young's modulus is the DEM's).
+        let s = parse("[simulation]\nyoungs_modulus = 5e6\npoisson_ratio = 0.25\n[materials.a]\ntypes = [1]\npoisson_ratio = 0.45\n").unwrap();
+        let expect = ((1.0f64 - 0.45 * 0.45) / (1.0 - 0.0625)).powf(2.0 / 3.0);
+        assert!((s.pair_correction(0, 0) - expect).abs() < 1e-15);
         let e = parse("[network]\nelectrode_contact = \"perfect\"\n")
             .unwrap_err()
             .to_string();

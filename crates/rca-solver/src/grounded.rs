@@ -13,10 +13,14 @@
 //! factor. The reported `current_imbalance = |I_source − I_sink| / I` is therefore a true
 //! Kirchhoff check of the refined solution, not of the factor's round-off.
 
-use faer::Side;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::prelude::*;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::linalg::cholesky::{
+    LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use faer::{Conj, Par, Side};
 
 use crate::compensated::Dd;
 
@@ -80,6 +84,10 @@ pub struct SolveOptions {
     pub max_refinement: usize,
     /// Keep the node potentials in the [`Solution`] (default false).
     pub keep_potentials: bool,
+    /// Threads for the factorisation and triangular solves (default `Par::Seq`: callers
+    /// that process frames in parallel want one thread per frame, and a sequential
+    /// factorisation gives the same bits whatever the machine).
+    pub par: Par,
 }
 
 impl Default for SolveOptions {
@@ -87,7 +95,66 @@ impl Default for SolveOptions {
         SolveOptions {
             max_refinement: 4,
             keep_potentials: false,
+            par: Par::Seq,
         }
+    }
+}
+
+/// A numeric Cholesky factor `L Lᵀ = P A Pᵀ` (AMD ordering) with its symbolic analysis.
+struct Factor {
+    symbolic: SymbolicCholesky<u32>,
+    values: Vec<f64>,
+    par: Par,
+}
+
+impl Factor {
+    fn new(a: &SparseColMat<u32, f64>, par: Par) -> Result<Self, SolveError> {
+        let err = |e: &dyn std::fmt::Debug| SolveError::Factorization(format!("{e:?}"));
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| err(&e))?;
+        let mut values = Vec::new();
+        values
+            .try_reserve_exact(symbolic.len_val())
+            .map_err(|_| SolveError::Factorization("out of memory for the factor".into()))?;
+        values.resize(symbolic.len_val(), 0.0);
+        let mut mem = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|e| err(&e))?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                par,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|e| err(&e))?;
+        Ok(Factor {
+            symbolic,
+            values,
+            par,
+        })
+    }
+
+    fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
+        let mut mem = MemBuffer::new(
+            self.symbolic
+                .solve_in_place_scratch::<f64>(rhs.ncols(), self.par),
+        );
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            rhs,
+            self.par,
+            MemStack::new(&mut mem),
+        );
     }
 }
 
@@ -365,14 +432,14 @@ impl GroundedNetwork {
         norm
     }
 
-    /// Current (A) leaving terminal `t` when it is at 1 V and the other at 0 V, from the
-    /// potentials `x` of that system: `Σ g (1 − x_i)`, compensated. Used with the complement
-    /// system so that the terms are small numbers computed directly, not by cancellation.
-    fn terminal_current(&self, t: usize, x: &[f64], other_is_one: bool) -> f64 {
+    /// Current (A) through the edges of terminal `t` (plus the direct edge), given the
+    /// potentials `x` of the system in which `t` is at 0 V and the other terminal at 1 V:
+    /// `Σ g x_i`, compensated. For the source this is fed the complement solution `u`, so
+    /// each term `g u_i` is computed directly rather than as `g (1 − v_i)` by cancellation.
+    fn terminal_current(&self, t: usize, x: &[f64]) -> f64 {
         let mut acc = Dd::default();
         for &(a, g) in &self.terminal_edges[t] {
-            let xi = x[a as usize];
-            acc.add_prod(g, if other_is_one { xi } else { 1.0 - xi });
+            acc.add_prod(g, x[a as usize]);
         }
         acc.add(self.direct);
         acc.value()
@@ -394,10 +461,8 @@ impl GroundedNetwork {
             });
         }
         let asm = self.assemble();
-        let symbolic = SymbolicLlt::try_new(asm.matrix.symbolic(), Side::Lower)
-            .map_err(|e| SolveError::Factorization(format!("{e:?}")))?;
-        let llt = Llt::try_new_with_symbolic(symbolic, asm.matrix.as_ref(), Side::Lower)
-            .map_err(|e| SolveError::Factorization(format!("{e}")))?;
+        let llt = Factor::new(&asm.matrix, opts.par)?;
+
         // Column 0: source 1 V, sink 0 V (v). Column 1: source 0 V, sink 1 V (u = 1 − v).
         let mut b = Mat::<f64>::zeros(n, 2);
         for (t, list) in self.terminal_edges.iter().enumerate() {
@@ -439,8 +504,8 @@ impl GroundedNetwork {
             cols[c] = xc;
         }
         let [v, u] = cols;
-        let i_source = self.terminal_current(0, &u, true);
-        let i_sink = self.terminal_current(1, &v, true);
+        let i_source = self.terminal_current(0, &u);
+        let i_sink = self.terminal_current(1, &v);
         let mean = 0.5 * (i_source + i_sink);
         Ok(Solution {
             resistance_ohm: 1.0 / mean,

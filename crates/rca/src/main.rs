@@ -82,9 +82,6 @@ fn process(args: ProcessArgs) -> Result<()> {
         .num_threads(threads)
         .build()
         .context("starting worker threads")?;
-    // Frames are the unit of parallelism; each factorisation runs on one thread, which also
-    // keeps results bit-identical for any thread count.
-    faer::set_global_parallelism(faer::Par::Seq);
     let opts = RunOptions {
         cathode: args.cathode.clone(),
         anode: args.anode.clone(),
