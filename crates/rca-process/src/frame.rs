@@ -101,7 +101,6 @@ fn periodic_lengths(atoms: &AtomFrame) -> Result<[Option<f64>; 3], ProcessError>
 }
 
 /// Conductive–conductive contacts `(i, j, δ_sim)` from the pair dump or from geometry.
-
 fn pair_contacts(
     cfg: &FrameConfig<'_>,
     atoms: &AtomFrame,
