@@ -27,6 +27,8 @@ pub struct FrameConfig<'a> {
     pub pair_layout: Option<&'a LocalLayout>,
     /// Layout of the wall contact dump, when there is one.
     pub wall_layout: Option<&'a LocalLayout>,
+    /// Full-furnace factors of this conduction mode.
+    pub report: rca_scene::Report,
 }
 
 /// The raw frames of one timestep.
@@ -438,7 +440,8 @@ pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, P
             row.residual = Some(sol.residual);
         }
     }
-    let rep = scene.report;
+    let rep = cfg.report;
+
     row.resistance_full_ohm = row.resistance_ohm * rep.series / (rep.parallel * rep.length_scale);
     let t4 = Instant::now();
     row.timings = Timings {

@@ -130,6 +130,7 @@ pub fn run(
         anode,
         pair_layout: inputs.pairs.as_ref().map(|(_, l)| l),
         wall_layout: inputs.walls.as_ref().map(|(_, l)| l),
+        report: scene.report_for(&opts.cathode, &opts.anode),
     };
     let mut atoms = DumpSeries::open(inputs.atoms.clone())?;
     let mut pairs = inputs

@@ -104,6 +104,16 @@ pub(crate) struct RawReport {
     pub parallel: f64,
     #[serde(default = "one")]
     pub series: f64,
+    #[serde(default)]
+    pub modes: BTreeMap<String, RawReportMode>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawReportMode {
+    pub length_scale: Option<f64>,
+    pub parallel: Option<f64>,
+    pub series: Option<f64>,
 }
 
 impl Default for RawReport {
@@ -112,6 +122,7 @@ impl Default for RawReport {
             length_scale: 1.0,
             parallel: 1.0,
             series: 1.0,
+            modes: BTreeMap::new(),
         }
     }
 }

@@ -99,8 +99,11 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// `[surfaces.*]` by name.
     pub surfaces: BTreeMap<String, Surface>,
-    /// `[report]`.
+    /// `[report]`: the default factors.
     pub report: Report,
+    /// `[report.modes."CATHODE:ANODE"]`: factors for one conduction mode, keys not given
+    /// there taken from `[report]`.
+    pub report_modes: BTreeMap<(String, String), Report>,
     /// `[network]`.
     pub network: NetworkSpec,
     type_material: BTreeMap<u32, usize>,
@@ -343,6 +346,33 @@ impl Scene {
             parallel: positive(path, "report.parallel", raw.report.parallel)?,
             series: positive(path, "report.series", raw.report.series)?,
         };
+        let mut report_modes = BTreeMap::new();
+        for (key, m) in &raw.report.modes {
+            let Some((c, a)) = key.split_once(':') else {
+                return Err(invalid(format!(
+                    "report.modes.{key:?}: name a mode as \"CATHODE:ANODE\", e.g. \"electrode:base\""
+                )));
+            };
+            for s in [c, a] {
+                if !surfaces.contains_key(s) {
+                    return Err(invalid(format!(
+                        "report.modes.{key:?}: no surface named {s:?}"
+                    )));
+                }
+            }
+            let table = format!("report.modes.{key:?}");
+            let get = |v: Option<f64>, d: f64, k: &str| {
+                positive(path, &format!("{table}.{k}"), v.unwrap_or(d))
+            };
+            report_modes.insert(
+                (c.to_string(), a.to_string()),
+                Report {
+                    length_scale: get(m.length_scale, report.length_scale, "length_scale")?,
+                    parallel: get(m.parallel, report.parallel, "parallel")?,
+                    series: get(m.series, report.series, "series")?,
+                },
+            );
+        }
         let electrode_contact = match raw.network.electrode_contact.as_deref() {
             None | Some("half") | Some("half_term") => ElectrodeContact::HalfTerm,
             Some("ideal") => ElectrodeContact::Ideal,
@@ -396,6 +426,7 @@ impl Scene {
             materials,
             surfaces,
             report,
+            report_modes,
             network: NetworkSpec {
                 electrode_contact,
                 deep_overlap,
@@ -403,6 +434,14 @@ impl Scene {
             },
             type_material,
         })
+    }
+
+    /// The report factors for the mode `cathode → anode`.
+    pub fn report_for(&self, cathode: &str, anode: &str) -> Report {
+        self.report_modes
+            .get(&(cathode.to_string(), anode.to_string()))
+            .copied()
+            .unwrap_or(self.report)
     }
 
     /// Index into [`Scene::materials`] of an atom type.

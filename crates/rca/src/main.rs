@@ -26,6 +26,31 @@ struct Cli {
 enum Command {
     /// Resistance between two surfaces for every dumped timestep, as CSV.
     Process(ProcessArgs),
+    /// Write the furnace sector geometry: STL meshes, LIGGGHTS deck variables and scene.toml.
+    Furnace(FurnaceArgs),
+}
+
+#[derive(Args)]
+struct FurnaceArgs {
+    /// Base case: `base` (Reynolds et al. 2021, two materials) or `three_material`
+    /// (Baumgartner et al., pellets, anthracite, flux).
+    #[arg(long, default_value = "base")]
+    case: String,
+    /// Linear scale reduction: model length = full-scale length / SCALE [default: the case's].
+    #[arg(long)]
+    scale: Option<f64>,
+    /// Electrode tip height above the bath at full scale, m [default: the case's].
+    #[arg(long)]
+    tip_height: Option<f64>,
+    /// DEM time step in s [default: 15 % of the Rayleigh time of the smallest particle].
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Facets around half the electrode circumference.
+    #[arg(long, default_value_t = 32)]
+    segments: usize,
+    /// Output directory (created).
+    #[arg(long)]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -152,10 +177,64 @@ fn process(args: ProcessArgs) -> Result<()> {
     Ok(())
 }
 
+/// Rayleigh time in s of a sphere of radius `r` (m), density `rho` (kg/m³), Young's modulus
+/// `y` (Pa) and Poisson ratio `nu`: `π r √(ρ/G) / (0.1631 ν + 0.8766)`, `G = Y / (2(1 + ν))`.
+fn rayleigh_time(r: f64, rho: f64, y: f64, nu: f64) -> f64 {
+    let g = y / (2.0 * (1.0 + nu));
+    std::f64::consts::PI * r * (rho / g).sqrt() / (0.1631 * nu + 0.8766)
+}
+
+fn furnace(args: FurnaceArgs) -> Result<()> {
+    let mut case = rca_furnace::FurnaceCase::by_name(&args.case).with_context(|| {
+        format!(
+            "unknown case {:?}; choose base or three_material",
+            args.case
+        )
+    })?;
+    if let Some(s) = args.scale {
+        case.scale = s;
+    }
+    if let Some(h) = args.tip_height {
+        case.tip_height = h;
+    }
+    let dt = match args.dt {
+        Some(dt) => dt,
+        None => {
+            let t = case
+                .materials
+                .iter()
+                .map(|m| {
+                    rayleigh_time(
+                        0.5 * m.diameter.0,
+                        m.density,
+                        case.dem_youngs_modulus,
+                        case.dem_poisson_ratio,
+                    )
+                })
+                .fold(f64::INFINITY, f64::min);
+            // Two significant digits, so the value reads well in decks and scenes.
+            let raw = 0.15 * t;
+            let mag = 10f64.powf(raw.log10().floor() - 1.0);
+            (raw / mag).floor() * mag
+        }
+    };
+    let files = rca_furnace::write_all(&case, args.segments, dt, &args.out)?;
+    eprintln!(
+        "case {} at scale 1/{}, tip {} m (full scale), dt {dt:e} s: wrote {} files in {}",
+        case.name,
+        case.scale,
+        case.tip_height,
+        files.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Process(a) => process(a),
+        Command::Furnace(a) => furnace(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,255 @@
+//! Base cases of the two papers, in full-scale SI units.
+
+/// A burden material of a case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// Name used in the scene (`[materials.NAME]`).
+    pub name: &'static str,
+    /// LIGGGHTS atom type.
+    pub atom_type: u32,
+    /// Particle diameter range in m (a uniform size distribution; equal bounds = monodisperse).
+    pub diameter: (f64, f64),
+    /// Particle density in kg/m³.
+    pub density: f64,
+    /// Feed mass fraction.
+    pub mass_fraction: f64,
+    /// Electrical conductivity in S/m; `None` = insulator.
+    pub conductivity: Option<f64>,
+    /// Real Young's modulus in Pa.
+    pub youngs_modulus: f64,
+    /// Real Poisson's ratio.
+    pub poisson_ratio: f64,
+    /// Consumed as reductant (`true`) or as ore by melting (`false`); `None` = never consumed.
+    pub reductant: Option<bool>,
+    /// Static friction against its own kind.
+    pub friction: f64,
+    /// Restitution against its own kind.
+    pub restitution: f64,
+}
+
+/// A furnace case at full scale.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FurnaceCase {
+    /// Short name (`base` or `three_material`).
+    pub name: &'static str,
+    /// Furnace vessel radius `R_f`, m.
+    pub furnace_radius: f64,
+    /// Electrode radius `R_e`, m.
+    pub electrode_radius: f64,
+    /// Electrode pitch circle radius, m.
+    pub pitch_radius: f64,
+    /// Height of the electrode tip's lowest point above the bath `H_e`, m.
+    pub tip_height: f64,
+    /// Maximum burden height `H_f`, m (feed ports end here).
+    pub burden_height: f64,
+    /// Radii of the feed-port rings, m.
+    pub feed_rings: Vec<f64>,
+    /// Radius of a feed port (charge chute), m.
+    pub feed_port_radius: f64,
+    /// Materials.
+    pub materials: Vec<Material>,
+    /// Young's modulus the DEM uses for every particle and wall, Pa.
+    pub dem_youngs_modulus: f64,
+    /// Poisson's ratio the DEM uses.
+    pub dem_poisson_ratio: f64,
+    /// Dimensionless reaction temperature θ_rxn.
+    pub theta_rxn: f64,
+    /// Dimensionless melting temperature θ_melt.
+    pub theta_melt: f64,
+    /// Peak reductant consumption rate, 1/s.
+    pub pc_max: f64,
+    /// Peak ore consumption rate, 1/s.
+    pub pm_max: f64,
+    /// Linear scale reduction of the model: model length = full length / scale.
+    pub scale: f64,
+}
+
+/// Mesh files in the order of the deck's single `fix wall/gran mesh` (their 0-based index is
+/// the mesh id in the wall contact dump), with the scene surface each one is.
+pub const MESHES: [(&str, &str); 5] = [
+    ("base", "base.stl"),
+    ("electrode", "electrode.stl"),
+    ("symmetry", "symmetry.stl"),
+    ("electrode_plane", "electrode_plane.stl"),
+    ("wall", "wall.stl"),
+];
+
+impl FurnaceCase {
+    /// Reynolds et al. 2021, Table 1: two materials, 20 mm particles, tip at 0.75 m.
+    pub fn base() -> Self {
+        FurnaceCase {
+            name: "base",
+            furnace_radius: 6.0,
+            electrode_radius: 0.75,
+            pitch_radius: 2.25,
+            tip_height: 0.75,
+            burden_height: 3.5,
+            feed_rings: vec![1.5, 4.0],
+            // Not given in the first paper; the second paper's charge chute radius.
+            feed_port_radius: 0.44,
+            materials: vec![
+                Material {
+                    name: "reductant",
+                    atom_type: 1,
+                    diameter: (0.02, 0.02),
+                    density: 900.0,
+                    mass_fraction: 0.2,
+                    conductivity: Some(5000.0),
+                    youngs_modulus: 400e6,
+                    poisson_ratio: 0.25,
+                    reductant: Some(true),
+                    friction: 0.75,
+                    restitution: 0.75,
+                },
+                Material {
+                    name: "ore",
+                    atom_type: 2,
+                    diameter: (0.02, 0.02),
+                    density: 1800.0,
+                    mass_fraction: 0.8,
+                    conductivity: None,
+                    youngs_modulus: 400e6,
+                    poisson_ratio: 0.25,
+                    reductant: Some(false),
+                    friction: 0.75,
+                    restitution: 0.75,
+                },
+            ],
+            dem_youngs_modulus: 5e6,
+            dem_poisson_ratio: 0.25,
+            theta_rxn: 0.45,
+            theta_melt: 0.7,
+            pc_max: 0.3,
+            pm_max: 0.3,
+            scale: 2.0,
+        }
+    }
+
+    /// Baumgartner, Reynolds & Akdogan, Tables II–III: pellets, anthracite and flux; tip at
+    /// 1.5 m, burden 4.8 m, chute radius 0.44 m, σ = 7500 S/m, model scaled down 5×. The
+    /// paper gives a reductant feed fraction of 0.2; the split of the rest between pellets
+    /// and flux is not given (0.7 / 0.1 here). Flux is consumed like ore.
+    pub fn three_material() -> Self {
+        let mut c = FurnaceCase::base();
+        c.name = "three_material";
+        c.tip_height = 1.5;
+        c.burden_height = 4.8;
+        c.scale = 5.0;
+        c.materials = vec![
+            Material {
+                name: "pellets",
+                atom_type: 1,
+                diameter: (0.010, 0.015),
+                density: 3948.0,
+                mass_fraction: 0.7,
+                conductivity: None,
+                youngs_modulus: 70.5e9,
+                poisson_ratio: 0.25,
+                reductant: Some(false),
+                friction: 0.724,
+                restitution: 0.48,
+            },
+            Material {
+                name: "anthracite",
+                atom_type: 2,
+                diameter: (0.015, 0.030),
+                density: 1050.0,
+                mass_fraction: 0.2,
+                conductivity: Some(7500.0),
+                youngs_modulus: 5.57e9,
+                poisson_ratio: 0.22,
+                reductant: Some(true),
+                friction: 0.87,
+                restitution: 0.39,
+            },
+            Material {
+                name: "flux",
+                atom_type: 3,
+                diameter: (0.020, 0.040),
+                density: 2604.0,
+                mass_fraction: 0.1,
+                conductivity: None,
+                youngs_modulus: 85e9,
+                poisson_ratio: 0.17,
+                reductant: Some(false),
+                friction: 1.0,
+                restitution: 0.37,
+            },
+        ];
+        c
+    }
+
+    /// A case by name.
+    pub fn by_name(name: &str) -> Option<Self> {
+        match name {
+            "base" => Some(Self::base()),
+            "three_material" => Some(Self::three_material()),
+            _ => None,
+        }
+    }
+
+    /// A full-scale length in model units (m).
+    pub fn model(&self, full: f64) -> f64 {
+        full / self.scale
+    }
+
+    /// Height of the top of the model (meshes and electrode), m, model units: the burden
+    /// height plus one electrode radius of headroom.
+    pub fn top(&self) -> f64 {
+        self.model(self.burden_height + self.electrode_radius)
+    }
+
+    /// Feed ports: (x, y) centres in model units, one per ring at 30° azimuth.
+    pub fn feed_ports(&self) -> Vec<[f64; 2]> {
+        let a = std::f64::consts::PI / 6.0;
+        self.feed_rings
+            .iter()
+            .map(|&r| [self.model(r) * a.cos(), self.model(r) * a.sin()])
+            .collect()
+    }
+
+    /// Checks the parameters describe a buildable sector.
+    pub fn validate(&self) -> Result<(), String> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} must be positive, got {v}"))
+            }
+        };
+        pos("scale", self.scale)?;
+        pos("furnace radius", self.furnace_radius)?;
+        pos("electrode radius", self.electrode_radius)?;
+        pos("burden height", self.burden_height)?;
+        if !(self.tip_height.is_finite() && self.tip_height >= 0.0) {
+            return Err(format!(
+                "tip height must be >= 0 m, got {}",
+                self.tip_height
+            ));
+        }
+        if self.pitch_radius + self.electrode_radius >= self.furnace_radius {
+            return Err("the electrode does not fit inside the furnace radius".into());
+        }
+        if self.pitch_radius * (std::f64::consts::PI / 3.0).sin() <= self.electrode_radius {
+            return Err(
+                "the electrode crosses the 60° symmetry plane; increase the pitch radius".into(),
+            );
+        }
+        if self.tip_height >= self.burden_height {
+            return Err("the electrode tip is above the burden".into());
+        }
+        let total: f64 = self.materials.iter().map(|m| m.mass_fraction).sum();
+        if (total - 1.0).abs() > 1e-9 {
+            return Err(format!("material mass fractions sum to {total}, not 1"));
+        }
+        for m in &self.materials {
+            if !(m.diameter.0 > 0.0 && m.diameter.1 >= m.diameter.0) {
+                return Err(format!(
+                    "{}: diameter range {:?} is not valid",
+                    m.name, m.diameter
+                ));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,18 @@
+//! One source of geometry for a furnace run: from the parameters of a base case
+//! (`docs/model.md` §6) and a linear scale factor, write the STL meshes of the 1/6 furnace
+//! sector, the LIGGGHTS variables of the deck, and the `scene.toml` that `rca process` reads.
+//!
+//! Architecture invariant: everything geometric that LIGGGHTS and rca must agree on is
+//! computed here once, in model units (full-scale length / scale); decks and scenes never
+//! repeat a number by hand.
+//!
+//! The sector spans azimuth 0 … 60°. The electrode axis lies on the 0° plane at the pitch
+//! radius, so the sector holds half of it; the 60° plane lies midway between two electrodes.
+
+mod case;
+mod mesh;
+mod write;
+
+pub use case::{FurnaceCase, MESHES, Material};
+pub use mesh::{Mesh, Triangle, sector_meshes};
+pub use write::{WriteError, write_all};
