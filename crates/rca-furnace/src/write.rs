@@ -104,6 +104,39 @@ pub fn size_classes(d: (f64, f64)) -> Vec<f64> {
     }
 }
 
+/// Number of particles (feed composition, diameters as in the case) in a bed of solid
+/// fraction `solid` filling the sector up to `height_fraction` of the maximum burden height,
+/// outside the electrode. The deck's prefill uses it (divided by `dfac³`).
+pub fn fill_count(case: &FurnaceCase, height_fraction: f64, solid: f64) -> f64 {
+    use std::f64::consts::PI;
+    let rf = case.model(case.furnace_radius);
+    let re = case.model(case.electrode_radius);
+    let tip = case.model(case.tip_height);
+    let h = height_fraction * case.model(case.burden_height);
+    let centre = tip + re;
+    // Half of the electrode lies in the sector.
+    let electrode = if h <= tip {
+        0.0
+    } else if h <= centre {
+        let c = h - tip;
+        0.5 * PI * c * c * (3.0 * re - c) / 3.0
+    } else {
+        0.5 * (2.0 / 3.0 * PI * re.powi(3) + PI * re * re * (h - centre))
+    };
+    let volume = PI / 6.0 * rf * rf * h - electrode;
+    let (mut number, mut solid_volume) = (0.0, 0.0);
+    for m in &case.materials {
+        let classes = size_classes(m.diameter);
+        for d in &classes {
+            let v = PI / 6.0 * d.powi(3);
+            let n = m.mass_fraction / classes.len() as f64 / (m.density * v);
+            number += n;
+            solid_volume += n * v;
+        }
+    }
+    (solid * volume / (solid_volume / number)).round()
+}
+
 /// LIGGGHTS `variable … equal` lines for everything geometric, in model units (m, s).
 fn vars(case: &FurnaceCase, dt: f64) -> String {
     let mut s = String::new();
@@ -153,6 +186,7 @@ fn vars(case: &FurnaceCase, dt: f64) -> String {
         v(&format!("g_port{}_y", k + 1), p[1]);
     }
     v("g_ntypes", case.materials.len() as f64 + 1.0);
+    v("g_nfill", fill_count(case, 0.5, 0.58));
     let _ = writeln!(
         s,
         "# Consumption law (docs/model.md §5): index variables, so `-var pm_max 0.4` overrides."

@@ -45,6 +45,12 @@ struct FurnaceArgs {
     /// DEM time step in s [default: 15 % of the Rayleigh time of the smallest particle].
     #[arg(long)]
     dt: Option<f64>,
+    /// Factor on every particle diameter of the case (the deck's `dfac` then scales these).
+    #[arg(long, default_value_t = 1.0)]
+    diameter_factor: f64,
+    /// Radius of the feed ports at full scale, m [default: the case's].
+    #[arg(long)]
+    feed_port_radius: Option<f64>,
     /// Facets around half the electrode circumference.
     #[arg(long, default_value_t = 32)]
     segments: usize,
@@ -196,6 +202,15 @@ fn furnace(args: FurnaceArgs) -> Result<()> {
     }
     if let Some(h) = args.tip_height {
         case.tip_height = h;
+    }
+    if let Some(r) = args.feed_port_radius {
+        case.feed_port_radius = r;
+    }
+    if !(args.diameter_factor.is_finite() && args.diameter_factor > 0.0) {
+        anyhow::bail!("--diameter-factor must be positive, got {}", args.diameter_factor);
+    }
+    for m in &mut case.materials {
+        m.diameter = (m.diameter.0 * args.diameter_factor, m.diameter.1 * args.diameter_factor);
     }
     let dt = match args.dt {
         Some(dt) => dt,
