@@ -175,3 +175,51 @@ fn dumps_given_as_file_or_glob_and_output_file() {
     assert_eq!(rows.len(), 3);
     assert!(num(&rows[0], "solve_s") >= 0.0 && num(&rows[0], "parse_s") > 0.0);
 }
+
+#[test]
+fn furnace_fixture_both_conduction_modes() {
+    // fixtures/liggghts_furnace_tiny: three frames of the consuming tiny furnace case
+    // (liggghts_inputs/run_tiny.sh), scale 1/12.
+    let dir = fixture("liggghts_furnace_tiny");
+    let d = dir.to_str().unwrap();
+    let base = run(&[
+        "process",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "--quiet",
+    ]);
+    assert_eq!(base.code, 0, "{}", base.stderr);
+    let rows = base.rows();
+    assert_eq!(
+        rows.iter()
+            .map(|r| r["time_s"].as_str())
+            .collect::<Vec<_>>(),
+        ["14.0", "15.0", "16.0"]
+    );
+    for r in &rows {
+        assert_eq!(r["connected"], "true");
+        let (model, full) = (num(r, "resistance_ohm"), num(r, "resistance_full_ohm"));
+        // electrode:base = two half-electrode sectors in parallel, two electrodes in series,
+        // scale 12: full = model · 2 / (2 · 12).
+        assert!((full - model / 12.0).abs() <= 1e-15 * full);
+        assert!(num(r, "current_imbalance") < 1e-12);
+        assert!(num(r, "n_cathode") > 0.0 && num(r, "n_anode") > 0.0);
+    }
+    let sym = run(&[
+        "process",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "symmetry",
+        "--quiet",
+    ]);
+    assert_eq!(sym.code, 0, "{}", sym.stderr);
+    for r in sym.rows().iter().filter(|r| r["connected"] == "true") {
+        let (model, full) = (num(r, "resistance_ohm"), num(r, "resistance_full_ohm"));
+        assert!((full - model * 2.0 / 12.0).abs() <= 1e-15 * full);
+    }
+}

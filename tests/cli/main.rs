@@ -7,4 +7,5 @@ mod analytic;
 mod bad_input;
 mod common;
 mod liggghts;
+mod liggghts_fix;
 mod random_packing;

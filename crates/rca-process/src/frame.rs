@@ -326,6 +326,18 @@ fn attachments(
     Ok(out)
 }
 
+/// `timestep · dt` in s. When `1/dt` is an integer (dt = 1.6e-4 s → 6250 steps per second),
+/// divide by it instead, so that whole seconds print as such (14.0, not 14.000000000000002).
+fn step_time(timestep: u64, dt: f64) -> f64 {
+    let per_second = 1.0 / dt;
+    let rounded = per_second.round();
+    if rounded >= 1.0 && (per_second - rounded).abs() <= 1e-9 * rounded {
+        timestep as f64 / rounded
+    } else {
+        timestep as f64 * dt
+    }
+}
+
 /// Processes one timestep.
 pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, ProcessError> {
     let t0 = Instant::now();
@@ -407,7 +419,7 @@ pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, P
 
     let mut row = Row {
         timestep: atoms.timestep,
-        time_s: scene.dump.dt.map(|dt| atoms.timestep as f64 * dt),
+        time_s: scene.dump.dt.map(|dt| step_time(atoms.timestep, dt)),
         resistance_ohm: f64::INFINITY,
         resistance_full_ohm: f64::INFINITY,
         connected: false,
@@ -451,4 +463,17 @@ pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, P
         solve_s: (t4 - t3).as_secs_f64(),
     };
     Ok(row)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::step_time;
+
+    #[test]
+    fn step_times_are_exact_where_they_can_be() {
+        assert_eq!(step_time(87500, 1.6e-4), 14.0);
+        assert_eq!(step_time(50000, 2e-5), 1.0);
+        assert_eq!(step_time(3, 0.3), 3.0 * 0.3);
+        assert_eq!(step_time(0, 1e-5), 0.0);
+    }
 }

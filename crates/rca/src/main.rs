@@ -207,10 +207,16 @@ fn furnace(args: FurnaceArgs) -> Result<()> {
         case.feed_port_radius = r;
     }
     if !(args.diameter_factor.is_finite() && args.diameter_factor > 0.0) {
-        anyhow::bail!("--diameter-factor must be positive, got {}", args.diameter_factor);
+        anyhow::bail!(
+            "--diameter-factor must be positive, got {}",
+            args.diameter_factor
+        );
     }
     for m in &mut case.materials {
-        m.diameter = (m.diameter.0 * args.diameter_factor, m.diameter.1 * args.diameter_factor);
+        m.diameter = (
+            m.diameter.0 * args.diameter_factor,
+            m.diameter.1 * args.diameter_factor,
+        );
     }
     let dt = match args.dt {
         Some(dt) => dt,
