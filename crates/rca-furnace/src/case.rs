@@ -1,10 +1,13 @@
 //! Base cases of the two papers, in full-scale SI units.
 
+use serde::{Deserialize, Serialize};
+
 /// A burden material of a case.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Material {
     /// Name used in the scene (`[materials.NAME]`).
-    pub name: &'static str,
+    pub name: String,
     /// LIGGGHTS atom type.
     pub atom_type: u32,
     /// Particle diameter range in m (a uniform size distribution; equal bounds = monodisperse).
@@ -27,11 +30,12 @@ pub struct Material {
     pub restitution: f64,
 }
 
-/// A furnace case at full scale.
-#[derive(Clone, Debug, PartialEq)]
+/// A furnace case at full scale, as `case.toml` holds it (with the time step the deck uses).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FurnaceCase {
     /// Short name (`base` or `three_material`).
-    pub name: &'static str,
+    pub name: String,
     /// Furnace vessel radius `R_f`, m.
     pub furnace_radius: f64,
     /// Electrode radius `R_e`, m.
@@ -62,6 +66,9 @@ pub struct FurnaceCase {
     pub pm_max: f64,
     /// Linear scale reduction of the model: model length = full length / scale.
     pub scale: f64,
+    /// DEM time step, s (set when the files are written).
+    #[serde(default)]
+    pub dt: f64,
 }
 
 /// Mesh files in the order of the deck's single `fix wall/gran mesh` (their 0-based index is
@@ -78,7 +85,7 @@ impl FurnaceCase {
     /// Reynolds et al. 2021, Table 1: two materials, 20 mm particles, tip at 0.75 m.
     pub fn base() -> Self {
         FurnaceCase {
-            name: "base",
+            name: "base".into(),
             furnace_radius: 6.0,
             electrode_radius: 0.75,
             pitch_radius: 2.25,
@@ -89,7 +96,7 @@ impl FurnaceCase {
             feed_port_radius: 0.44,
             materials: vec![
                 Material {
-                    name: "reductant",
+                    name: "reductant".into(),
                     atom_type: 1,
                     diameter: (0.02, 0.02),
                     density: 900.0,
@@ -102,7 +109,7 @@ impl FurnaceCase {
                     restitution: 0.75,
                 },
                 Material {
-                    name: "ore",
+                    name: "ore".into(),
                     atom_type: 2,
                     diameter: (0.02, 0.02),
                     density: 1800.0,
@@ -122,6 +129,7 @@ impl FurnaceCase {
             pc_max: 0.3,
             pm_max: 0.3,
             scale: 2.0,
+            dt: 0.0,
         }
     }
 
@@ -131,13 +139,13 @@ impl FurnaceCase {
     /// and flux is not given (0.7 / 0.1 here). Flux is consumed like ore.
     pub fn three_material() -> Self {
         let mut c = FurnaceCase::base();
-        c.name = "three_material";
+        c.name = "three_material".into();
         c.tip_height = 1.5;
         c.burden_height = 4.8;
         c.scale = 5.0;
         c.materials = vec![
             Material {
-                name: "pellets",
+                name: "pellets".into(),
                 atom_type: 1,
                 diameter: (0.010, 0.015),
                 density: 3948.0,
@@ -150,7 +158,7 @@ impl FurnaceCase {
                 restitution: 0.48,
             },
             Material {
-                name: "anthracite",
+                name: "anthracite".into(),
                 atom_type: 2,
                 diameter: (0.015, 0.030),
                 density: 1050.0,
@@ -163,7 +171,7 @@ impl FurnaceCase {
                 restitution: 0.39,
             },
             Material {
-                name: "flux",
+                name: "flux".into(),
                 atom_type: 3,
                 diameter: (0.020, 0.040),
                 density: 2604.0,

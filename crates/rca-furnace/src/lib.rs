@@ -15,4 +15,14 @@ mod write;
 
 pub use case::{FurnaceCase, MESHES, Material};
 pub use mesh::{Mesh, Triangle, sector_meshes};
-pub use write::{WriteError, write_all};
+pub use write::{WriteError, fill_count, scene_geometry, size_classes, write_all};
+
+/// Reads a `case.toml` written by [`write_all`].
+pub fn load_case(path: &std::path::Path) -> Result<FurnaceCase, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let case: FurnaceCase =
+        toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    case.validate()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(case)
+}

@@ -489,7 +489,15 @@ pub fn write_all(
         write(&p, &stl(mesh))?;
         written.push(p);
     }
+    let mut with_dt = case.clone();
+    with_dt.dt = dt;
+    let case_toml = format!(
+        "# Written by `rca furnace`: the full-scale case (SI units) these files were made from.\n# The Rust DEM (`rca dem`) reads it with the meshes and scene.toml.\n{}",
+        toml::to_string(&with_dt)
+            .map_err(|e| WriteError::Invalid(format!("serialising the case: {e}")))?
+    );
     for (file, text) in [
+        ("case.toml", case_toml),
         ("furnace.vars", vars(case, dt)),
         ("materials.liggghts", materials_include(case)),
         ("scene.toml", scene(case, dt)),
@@ -510,7 +518,15 @@ mod tests {
         for case in [FurnaceCase::base(), FurnaceCase::three_material()] {
             let dir = tempfile::tempdir().unwrap();
             let files = write_all(&case, 16, 1e-5, dir.path()).unwrap();
-            assert_eq!(files.len(), 8);
+            assert_eq!(files.len(), 9);
+            let back = crate::load_case(&dir.path().join("case.toml")).unwrap();
+            assert_eq!(
+                back,
+                crate::FurnaceCase {
+                    dt: 1e-5,
+                    ..case.clone()
+                }
+            );
             let scene = rca_scene::Scene::load(&dir.path().join("scene.toml")).unwrap();
             let geo = scene_geometry(&case);
             for (k, (name, _)) in MESHES.iter().enumerate() {
