@@ -57,7 +57,8 @@ fn straight_chain_between_two_planes() {
         );
         assert_eq!(rows[0]["connected"], "true");
         assert_eq!(num(&rows[0], "n_contacts") as usize, n - 1);
-        assert_eq!(num(&rows[0], "n_network") as usize, n);
+        // A chain reduces exactly to one resistor: nothing is left for the solver.
+        assert_eq!(num(&rows[0], "n_network") as usize, 0);
         assert!(num(&rows[0], "current_imbalance") < 1e-12);
         // The same chain with ideal electrode contacts loses the two wall terms.
         let dir = scratch(
@@ -214,11 +215,9 @@ fn degenerate_frames_have_defined_results() {
     let rows = process_ok(dir.path(), &[]);
     assert_eq!(rows.len(), 4);
     assert!(rel(num(&rows[0], "resistance_ohm"), exact) < 1e-12);
-    assert_eq!(
-        num(&rows[0], "n_network"),
-        5.0,
-        "floating cluster and dangling particle are not solved"
-    );
+    // The floating pair and the dangling particle are dropped and the chain reduced to one
+    // resistor: nothing is left for the solver.
+    assert_eq!(num(&rows[0], "n_network"), 0.0);
     assert_eq!(num(&rows[0], "n_contacts"), 6.0);
     for (k, n_particles, n_conductive) in [(1, 5.0, 0.0), (2, 4.0, 4.0), (3, 0.0, 0.0)] {
         let r = &rows[k];

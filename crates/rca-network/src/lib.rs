@@ -7,7 +7,11 @@
 //! the rest to [`rca_solver`] as a [`GroundedNetwork`].
 
 use petgraph::unionfind::UnionFind;
+mod reduce;
+
 use rca_solver::{GroundedNetwork, GroundedNetworkBuilder, SolveError, Terminal};
+
+use crate::reduce::{eliminate_series, prune_dangling};
 
 /// How a particle is attached to an electrode.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,6 +61,8 @@ pub struct ReductionStats {
     pub n_component: usize,
     /// Nodes removed as dangling trees.
     pub n_dangling: usize,
+    /// Nodes eliminated exactly as interior nodes of series chains.
+    pub n_series: usize,
     /// Free unknowns passed to the solver.
     pub n_network: usize,
 }
@@ -152,41 +158,22 @@ impl ContactNetwork {
             .collect();
         let n_component = alive.iter().filter(|&&a| a).count();
 
-        // Dangling trees: repeatedly drop free nodes with at most one neighbour.
-        let mut adj_start = vec![0usize; n + 3];
-        for &(a, b, _) in &edges {
-            adj_start[a + 1] += 1;
-            adj_start[b + 1] += 1;
-        }
-        for v in 0..n + 2 {
-            adj_start[v + 1] += adj_start[v];
-        }
-        let mut adj = vec![0usize; adj_start[n + 2]];
-        let mut fill = adj_start.clone();
-        for &(a, b, _) in &edges {
-            adj[fill[a]] = b;
-            fill[a] += 1;
-            adj[fill[b]] = a;
-            fill[b] += 1;
-        }
-        let mut degree: Vec<usize> = (0..n + 2)
-            .map(|v| adj_start[v + 1] - adj_start[v])
+        // Dangling trees and series chains, until neither changes anything: eliminating a
+        // chain that closes on itself can leave a new dangling tree behind.
+        let mut edges: Vec<(usize, usize, f64)> = edges
+            .into_iter()
+            .filter(|&(a, b, _)| (a < 2 || alive[a]) && (b < 2 || alive[b]))
             .collect();
-        let mut stack: Vec<usize> = (2..n + 2).filter(|&v| alive[v] && degree[v] <= 1).collect();
-        let mut n_dangling = 0;
-        while let Some(v) = stack.pop() {
-            if !alive[v] {
-                continue;
-            }
-            alive[v] = false;
-            n_dangling += 1;
-            for &w in &adj[adj_start[v]..adj_start[v + 1]] {
-                if w >= 2 && alive[w] {
-                    degree[w] -= 1;
-                    if degree[w] <= 1 {
-                        stack.push(w);
-                    }
-                }
+        let (mut n_dangling, mut n_series) = (0, 0);
+        loop {
+            let dropped = prune_dangling(n + 2, &edges, &mut alive);
+            edges.retain(|&(a, b, _)| (a < 2 || alive[a]) && (b < 2 || alive[b]));
+            let (reduced, eliminated) = eliminate_series(n + 2, &edges, &mut alive);
+            edges = reduced;
+            n_dangling += dropped;
+            n_series += eliminated;
+            if dropped == 0 && eliminated == 0 {
+                break;
             }
         }
 
@@ -224,6 +211,7 @@ impl ContactNetwork {
         let stats = ReductionStats {
             n_component,
             n_dangling,
+            n_series,
             n_network: nodes.len(),
         };
         // Pruning keeps only the cathode–anode component, so no node floats here.
@@ -270,9 +258,90 @@ mod tests {
             ReductionStats {
                 n_component: 4,
                 n_dangling: 2,
-                n_network: 2
+                // What is left is a chain: one resistor from cathode to anode.
+                n_series: 2,
+                n_network: 0
             }
         );
+    }
+
+    #[test]
+    fn series_chains_are_eliminated_exactly() {
+        // A ladder: two chains of 50 between the electrodes, joined by a rung in the middle,
+        // plus a loop hanging off node 0 (carries no current) and a chain of a million.
+        let mut edges = Vec::new();
+        let chain = |start: u32, len: u32, g: f64, edges: &mut Vec<(u32, u32, f64)>| {
+            for k in 0..len - 1 {
+                edges.push((start + k, start + k + 1, g));
+            }
+        };
+        chain(0, 50, 2.0, &mut edges);
+        chain(50, 50, 3.0, &mut edges);
+        edges.push((25, 75, 7.0));
+        edges.push((0, 200, 1.0));
+        edges.push((200, 201, 1.0));
+        edges.push((201, 0, 1.0));
+        let net = ContactNetwork {
+            n_nodes: 202,
+            edges,
+            cathode: vec![
+                (0, Attachment::Conductance(2.0)),
+                (50, Attachment::Conductance(3.0)),
+            ],
+            anode: vec![
+                (49, Attachment::Conductance(2.0)),
+                (99, Attachment::Conductance(3.0)),
+            ],
+        };
+        let (r, s) = resistance(&net);
+        // Each path is 51 resistors of 1/g (two terminal contacts, 49 links); the rung joins
+        // nodes at the same potential (26/51 of the way), so it carries no current.
+        let (ra, rb) = (51.0 / 2.0, 51.0 / 3.0);
+        let exact = ra * rb / (ra + rb);
+        assert!(
+            (r.unwrap() - exact).abs() / exact < 1e-14,
+            "{r:?} vs {exact}"
+        );
+        assert_eq!(s.n_network, 2, "only the two rung ends remain: {s:?}");
+        assert_eq!(s.n_series + s.n_network + s.n_dangling, s.n_component);
+
+        let n = 1_000_000u32;
+        let mut edges = Vec::new();
+        chain(0, n, 1.0, &mut edges);
+        let net = ContactNetwork {
+            n_nodes: n as usize,
+            edges,
+            cathode: vec![(0, Attachment::Conductance(1.0))],
+            anode: vec![(n - 1, Attachment::Conductance(1.0))],
+        };
+        let (r, s) = resistance(&net);
+        assert!((r.unwrap() - (n + 1) as f64).abs() / (n + 1) as f64 <= 2.0 * f64::EPSILON);
+        assert_eq!((s.n_series, s.n_network), (n as usize, 0));
+
+        // The same million-link chain with conductances spread over six decades: the solver
+        // alone reaches only ~3e-7 here (rca-solver's stiff tests); reduced first, 1e-15.
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut g = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            10f64.powf(6.0 * (x >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let gs: Vec<f64> = (0..=n).map(|_| g()).collect();
+        let edges = (0..n - 1).map(|k| (k, k + 1, gs[k as usize + 1])).collect();
+        let net = ContactNetwork {
+            n_nodes: n as usize,
+            edges,
+            cathode: vec![(0, Attachment::Conductance(gs[0]))],
+            anode: vec![(n - 1, Attachment::Conductance(gs[n as usize]))],
+        };
+        let mut exact = rca_solver::compensated::Dd::default();
+        for &gi in &gs {
+            exact.add(1.0 / gi);
+        }
+        let r = resistance(&net).0.unwrap();
+        let err = (r - exact.value()).abs() / exact.value();
+        assert!(err < 1e-15, "{err:e}");
     }
 
     #[test]

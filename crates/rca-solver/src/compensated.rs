@@ -1,5 +1,5 @@
-//! Error-free transformations and a double-double accumulator, for residuals and currents
-//! that must not lose the digits an ordinary sum would cancel.
+//! Error-free transformations and a double-double accumulator, for residuals, currents and
+//! series sums that must not lose the digits an ordinary sum would cancel.
 
 /// `a + b = s + e` exactly (Knuth's TwoSum).
 #[inline]
@@ -18,7 +18,7 @@ pub(crate) fn two_prod(a: f64, b: f64) -> (f64, f64) {
 
 /// A double-double accumulator: the value is `hi + lo` with `|lo| ≤ ulp(hi)/2`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct Dd {
+pub struct Dd {
     hi: f64,
     lo: f64,
 }
@@ -26,7 +26,7 @@ pub(crate) struct Dd {
 impl Dd {
     /// Adds `x` exactly up to double-double precision.
     #[inline]
-    pub(crate) fn add(&mut self, x: f64) {
+    pub fn add(&mut self, x: f64) {
         let (s, e) = two_sum(self.hi, x);
         let (hi, lo) = two_sum(s, e + self.lo);
         self.hi = hi;
@@ -35,7 +35,7 @@ impl Dd {
 
     /// Adds the exact product `a · b`.
     #[inline]
-    pub(crate) fn add_prod(&mut self, a: f64, b: f64) {
+    pub fn add_prod(&mut self, a: f64, b: f64) {
         let (p, e) = two_prod(a, b);
         let (s, e2) = two_sum(self.hi, p);
         let (hi, lo) = two_sum(s, e2 + e + self.lo);
@@ -45,7 +45,7 @@ impl Dd {
 
     /// The value rounded to f64.
     #[inline]
-    pub(crate) fn value(self) -> f64 {
+    pub fn value(self) -> f64 {
         self.hi + self.lo
     }
 }

@@ -6,7 +6,7 @@
 //! (floating) system cannot be expressed; [`GroundedNetwork::solve`] then factors the reduced
 //! Laplacian with faer's sparse Cholesky and reports the Kirchhoff check and the residual.
 
-mod compensated;
+pub mod compensated;
 mod grounded;
 
 pub use grounded::{

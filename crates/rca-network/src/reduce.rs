@@ -1,0 +1,113 @@
+//! Exact reductions that leave the two-terminal resistance unchanged: dangling trees carry no
+//! current, and a chain of degree-2 nodes is one resistor of the summed resistance.
+//!
+//! Graph nodes 0 and 1 are the terminals; nodes `≥ 2` are free and `alive[v]` says whether
+//! they are still in the network. Edge lists hold each node pair once (parallel edges merged).
+
+use rca_solver::compensated::Dd;
+
+/// Neighbour lists `(neighbour, edge index)` of an edge list over `n` nodes.
+fn adjacency(n: usize, edges: &[(usize, usize, f64)]) -> Vec<Vec<(usize, usize)>> {
+    let mut adj = vec![Vec::new(); n];
+    for (k, &(a, b, _)) in edges.iter().enumerate() {
+        adj[a].push((b, k));
+        adj[b].push((a, k));
+    }
+    adj
+}
+
+/// Repeatedly drops free nodes with at most one neighbour; returns how many.
+pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize, f64)], alive: &mut [bool]) -> usize {
+    let adj = adjacency(n, edges);
+    let mut degree: Vec<usize> = adj.iter().map(Vec::len).collect();
+    let mut stack: Vec<usize> = (2..n).filter(|&v| alive[v] && degree[v] <= 1).collect();
+    let mut dropped = 0;
+    while let Some(v) = stack.pop() {
+        if !alive[v] {
+            continue;
+        }
+        alive[v] = false;
+        dropped += 1;
+        for &(w, _) in &adj[v] {
+            if w >= 2 && alive[w] {
+                degree[w] -= 1;
+                if degree[w] <= 1 {
+                    stack.push(w);
+                }
+            }
+        }
+    }
+    dropped
+}
+
+/// Replaces every maximal chain of free degree-2 nodes by one edge whose resistance is the
+/// chain's summed resistance (a double-double sum, so a chain of a million contacts keeps its
+/// digits). A chain that closes on itself carries no current and is dropped. Returns the new
+/// edge list (parallel edges merged) and the number of nodes eliminated.
+pub(crate) fn eliminate_series(
+    n: usize,
+    edges: &[(usize, usize, f64)],
+    alive: &mut [bool],
+) -> (Vec<(usize, usize, f64)>, usize) {
+    let adj = adjacency(n, edges);
+    let is_link = |v: usize| v >= 2 && adj[v].len() == 2;
+    let mut used = vec![false; edges.len()];
+    let mut out: Vec<(usize, usize, f64)> = Vec::with_capacity(edges.len());
+    let mut eliminated = 0;
+    for start in 2..n {
+        if !alive[start] || !is_link(start) || adj[start].iter().any(|&(_, e)| used[e]) {
+            continue;
+        }
+        // Walk both ways from `start` to the chain's ends.
+        let mut resistance = Dd::default();
+        let mut ends = [0usize; 2];
+        let mut interior = vec![start];
+        for (side, &(first, first_edge)) in adj[start].iter().enumerate() {
+            let (mut cur, mut e) = (first, first_edge);
+            loop {
+                used[e] = true;
+                resistance.add(1.0 / edges[e].2);
+                if cur == start || !is_link(cur) {
+                    break;
+                }
+                interior.push(cur);
+                let &(next, ne) = adj[cur]
+                    .iter()
+                    .find(|&&(_, k)| k != e)
+                    .unwrap_or(&adj[cur][0]);
+                cur = next;
+                e = ne;
+            }
+            ends[side] = cur;
+            if cur == start {
+                // A closed loop of degree-2 nodes: the second walk would repeat the first.
+                ends = [start, start];
+                break;
+            }
+        }
+        interior.sort_unstable();
+        interior.dedup();
+        for &v in &interior {
+            alive[v] = false;
+        }
+        eliminated += interior.len();
+        if ends[0] != ends[1] {
+            let (a, b) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
+            out.push((a, b, 1.0 / resistance.value()));
+        }
+    }
+    for (k, &e) in edges.iter().enumerate() {
+        if !used[k] {
+            out.push(e);
+        }
+    }
+    out.sort_by_key(|&(a, b, _)| (a, b));
+    let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(out.len());
+    for e in out {
+        match merged.last_mut() {
+            Some(last) if last.0 == e.0 && last.1 == e.1 => last.2 += e.2,
+            _ => merged.push(e),
+        }
+    }
+    (merged, eliminated)
+}
