@@ -4,6 +4,7 @@
 
 #![allow(clippy::unwrap_used)]
 
+#[path = "common/dd.rs"]
 mod dd;
 
 use rand::{Rng, SeedableRng};
