@@ -6,6 +6,7 @@
 mod analytic;
 mod bad_input;
 mod common;
+mod extreme;
 mod liggghts;
 mod liggghts_fix;
 mod random_packing;

@@ -43,6 +43,37 @@ impl Dd {
         self.lo = lo;
     }
 
+    /// Adds `g · d` for a double-double `d` (the `hi` product exactly, the `lo` one rounded).
+    #[inline]
+    pub fn add_scaled(&mut self, g: f64, d: Dd) {
+        self.add_prod(g, d.hi);
+        self.add(g * d.lo);
+    }
+
+    /// `(a_hi + a_lo) − (b_hi + b_lo)` in double-double.
+    #[inline]
+    pub fn diff(a_hi: f64, a_lo: f64, b_hi: f64, b_lo: f64) -> Dd {
+        let (s, e) = two_sum(a_hi, -b_hi);
+        let e = e + (a_lo - b_lo);
+        let hi = s + e;
+        Dd {
+            hi,
+            lo: e - (hi - s),
+        }
+    }
+
+    /// The low part (`|lo| ≤ ulp(hi)/2`).
+    #[inline]
+    pub fn lo(self) -> f64 {
+        self.lo
+    }
+
+    /// The high part.
+    #[inline]
+    pub fn hi(self) -> f64 {
+        self.hi
+    }
+
     /// The value rounded to f64.
     #[inline]
     pub fn value(self) -> f64 {

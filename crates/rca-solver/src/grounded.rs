@@ -80,7 +80,8 @@ pub enum SolveError {
 /// Options of [`GroundedNetwork::solve`].
 #[derive(Clone, Copy, Debug)]
 pub struct SolveOptions {
-    /// Maximum iterative-refinement steps per right-hand side (default 4).
+    /// Maximum iterative-refinement steps (default 10; it stops earlier once the residual
+    /// stops decreasing).
     pub max_refinement: usize,
     /// Keep the node potentials in the [`Solution`] (default false).
     pub keep_potentials: bool,
@@ -93,7 +94,7 @@ pub struct SolveOptions {
 impl Default for SolveOptions {
     fn default() -> Self {
         SolveOptions {
-            max_refinement: 4,
+            max_refinement: 10,
             keep_potentials: false,
             par: Par::Seq,
         }
@@ -409,19 +410,22 @@ impl GroundedNetwork {
         }
     }
 
-    /// Flux-form residual `r_i = b_i − (A x)_i` for terminal potentials `phi` = [source, sink],
-    /// in double-double; returns it rounded and `‖r‖∞`.
-    fn residual(&self, x: &[f64], phi: [f64; 2], r: &mut [f64]) -> f64 {
+    /// Flux-form residual `r_i = b_i − (A x)_i` of the potentials `x = hi + lo` (source 1 V,
+    /// sink 0 V): `Σ_j g_ij (x_j − x_i)` with the differences, products and sums in
+    /// double-double. Returns it rounded to f64, and `‖r‖∞`.
+    fn residual(&self, hi: &[f64], lo: &[f64], r: &mut [f64]) -> f64 {
         let mut acc = vec![Dd::default(); self.n_free];
         for &(a, b, g) in &self.edges {
             let (a, b) = (a as usize, b as usize);
-            let d = x[b] - x[a];
-            acc[a].add_prod(g, d);
-            acc[b].add_prod(g, -d);
+            let d = Dd::diff(hi[b], lo[b], hi[a], lo[a]);
+            acc[a].add_scaled(g, d);
+            acc[b].add_scaled(-g, d);
         }
         for (t, list) in self.terminal_edges.iter().enumerate() {
+            let phi = if t == 0 { 1.0 } else { 0.0 };
             for &(a, g) in list {
-                acc[a as usize].add_prod(g, phi[t] - x[a as usize]);
+                let a = a as usize;
+                acc[a].add_scaled(g, Dd::diff(phi, 0.0, hi[a], lo[a]));
             }
         }
         let mut norm: f64 = 0.0;
@@ -432,20 +436,98 @@ impl GroundedNetwork {
         norm
     }
 
-    /// Current (A) through the edges of terminal `t` (plus the direct edge), given the
-    /// potentials `x` of the system in which `t` is at 0 V and the other terminal at 1 V:
-    /// `Σ g x_i`, compensated. For the source this is fed the complement solution `u`, so
-    /// each term `g u_i` is computed directly rather than as `g (1 − v_i)` by cancellation.
-    fn terminal_current(&self, t: usize, x: &[f64]) -> f64 {
-        let mut acc = Dd::default();
-        for &(a, g) in &self.terminal_edges[t] {
-            acc.add_prod(g, x[a as usize]);
+    /// `y = A x` in flux form, `y_i = Σ_j g_ij (x_i − x_j) + Σ_t g_it x_i`: the diagonal is
+    /// never formed, so a weak contact beside a strong one keeps its weight (in `A_ii = 1e15 +
+    /// 1` the 1 would be lost).
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        y.fill(0.0);
+        for &(a, b, g) in &self.edges {
+            let (a, b) = (a as usize, b as usize);
+            let f = g * (x[a] - x[b]);
+            y[a] += f;
+            y[b] -= f;
         }
-        acc.add(self.direct);
-        acc.value()
+        for list in &self.terminal_edges {
+            for &(a, g) in list {
+                y[a as usize] += g * x[a as usize];
+            }
+        }
+    }
+
+    /// Solves `A d = r` for a refinement correction: the Cholesky solve, then, when that is
+    /// not accurate (conductance contrasts near 1/ε make the factor of the assembled matrix
+    /// inexact), conjugate gradients on the flux-form operator preconditioned by the factor.
+    fn correction(&self, llt: &Factor, r: &[f64]) -> Vec<f64> {
+        let n = r.len();
+        let solve = |v: &[f64]| {
+            let mut m = Mat::<f64>::from_fn(n, 1, |i, _| v[i]);
+            llt.solve_in_place(m.as_mut());
+            (0..n).map(|i| m[(i, 0)]).collect::<Vec<f64>>()
+        };
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let norm = |a: &[f64]| a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut d = solve(r);
+        let mut ad = vec![0.0; n];
+        self.apply(&d, &mut ad);
+        let mut res: Vec<f64> = r.iter().zip(&ad).map(|(a, b)| a - b).collect();
+        let target = 1e-10 * norm(r);
+        if norm(&res) <= target {
+            return d;
+        }
+        let mut z = solve(&res);
+        let mut p = z.clone();
+        let mut rz = dot(&res, &z);
+        let mut ap = vec![0.0; n];
+        for _ in 0..100 {
+            self.apply(&p, &mut ap);
+            let pap = dot(&p, &ap);
+            if pap.is_nan() || pap <= 0.0 || !rz.is_finite() {
+                break;
+            }
+            let alpha = rz / pap;
+            for i in 0..n {
+                d[i] += alpha * p[i];
+                res[i] -= alpha * ap[i];
+            }
+            if norm(&res) <= target {
+                break;
+            }
+            z = solve(&res);
+            let rz_new = dot(&res, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            for i in 0..n {
+                p[i] = z[i] + beta * p[i];
+            }
+        }
+        d
+    }
+
+    /// Currents (A) out of the source, `Σ g (1 − x_i)`, and into the sink, `Σ g x_i`, each
+    /// plus the direct edge, from double-double potentials, in double-double.
+    fn terminal_currents(&self, hi: &[f64], lo: &[f64]) -> (f64, f64) {
+        let mut out = [Dd::default(), Dd::default()];
+        for (t, list) in self.terminal_edges.iter().enumerate() {
+            for &(a, g) in list {
+                let a = a as usize;
+                let d = if t == 0 {
+                    Dd::diff(1.0, 0.0, hi[a], lo[a])
+                } else {
+                    Dd::diff(hi[a], lo[a], 0.0, 0.0)
+                };
+                out[t].add_scaled(g, d);
+            }
+            out[t].add(self.direct);
+        }
+        (out[0].value(), out[1].value())
     }
 
     /// Factors the reduced Laplacian and solves for 1 V between the terminals.
+    ///
+    /// The potentials are kept in double-double and refined against the flux-form residual
+    /// (mixed-precision iterative refinement): a double potential near 0.5 V cannot resolve a
+    /// drop of 1e-12 V across a very conductive contact, and the current through it would be
+    /// wrong in its fourth digit; in double-double it keeps sixteen.
     pub fn solve(&self, opts: &SolveOptions) -> Result<Solution, SolveError> {
         let n = self.n_free;
         if n == 0 {
@@ -462,50 +544,39 @@ impl GroundedNetwork {
         }
         let asm = self.assemble();
         let llt = Factor::new(&asm.matrix, opts.par)?;
-
-        // Column 0: source 1 V, sink 0 V (v). Column 1: source 0 V, sink 1 V (u = 1 − v).
-        let mut b = Mat::<f64>::zeros(n, 2);
-        for (t, list) in self.terminal_edges.iter().enumerate() {
-            for &(a, g) in list {
-                b[(a as usize, t)] += g;
-            }
+        let mut b = Mat::<f64>::zeros(n, 1);
+        for &(a, g) in &self.terminal_edges[0] {
+            b[(a as usize, 0)] += g;
         }
+        let b_norm = (0..n).map(|i| b[(i, 0)].abs()).fold(0.0, f64::max);
+        let a_norm = asm.row_abs.iter().copied().fold(0.0, f64::max);
         let mut x = b.clone();
         llt.solve_in_place(x.as_mut());
-        let mut residual: f64 = 0.0;
-        let mut steps_max = 0;
-        let mut cols: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
-        for c in 0..2 {
-            let phi = if c == 0 { [1.0, 0.0] } else { [0.0, 1.0] };
-            let mut xc: Vec<f64> = (0..n).map(|i| x[(i, c)]).collect();
-            let b_norm = (0..n).map(|i| b[(i, c)].abs()).fold(0.0, f64::max);
-            let a_norm = asm.row_abs.iter().copied().fold(0.0, f64::max);
-            let mut r = vec![0.0; n];
-            let mut rnorm = self.residual(&xc, phi, &mut r);
-            let mut steps = 0;
-            while steps < opts.max_refinement && rnorm > 0.0 {
-                let mut d = Mat::<f64>::from_fn(n, 1, |i, _| r[i]);
-                llt.solve_in_place(d.as_mut());
-                let trial: Vec<f64> = (0..n).map(|i| xc[i] + d[(i, 0)]).collect();
-                let mut r_trial = vec![0.0; n];
-                let tnorm = self.residual(&trial, phi, &mut r_trial);
-                steps += 1;
-                if tnorm >= rnorm {
-                    break;
-                }
-                xc = trial;
-                r = r_trial;
-                rnorm = tnorm;
+        let mut hi: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
+        let mut lo = vec![0.0; n];
+        let mut r = vec![0.0; n];
+        let mut rnorm = self.residual(&hi, &lo, &mut r);
+        let mut steps = 0;
+        while steps < opts.max_refinement && rnorm > 0.0 {
+            let d = self.correction(&llt, &r);
+            let (mut th, mut tl) = (hi.clone(), lo.clone());
+            for i in 0..n {
+                let s = Dd::diff(th[i], tl[i], -d[i], 0.0);
+                th[i] = s.hi();
+                tl[i] = s.lo();
             }
-            let x_norm = xc.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let denom = a_norm * x_norm + b_norm;
-            residual = residual.max(if denom > 0.0 { rnorm / denom } else { 0.0 });
-            steps_max = steps_max.max(steps);
-            cols[c] = xc;
+            let mut r_trial = vec![0.0; n];
+            let tnorm = self.residual(&th, &tl, &mut r_trial);
+            steps += 1;
+            if tnorm >= rnorm {
+                break;
+            }
+            (hi, lo, r, rnorm) = (th, tl, r_trial, tnorm);
         }
-        let [v, u] = cols;
-        let i_source = self.terminal_current(0, &u);
-        let i_sink = self.terminal_current(1, &v);
+        let x_norm = hi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let denom = a_norm * x_norm + b_norm;
+        let residual = if denom > 0.0 { rnorm / denom } else { 0.0 };
+        let (i_source, i_sink) = self.terminal_currents(&hi, &lo);
         let mean = 0.5 * (i_source + i_sink);
         Ok(Solution {
             resistance_ohm: 1.0 / mean,
@@ -513,8 +584,10 @@ impl GroundedNetwork {
             current_sink: i_sink,
             current_imbalance: (i_source - i_sink).abs() / mean,
             residual,
-            refinement_steps: steps_max,
-            potentials: opts.keep_potentials.then_some(v),
+            refinement_steps: steps,
+            potentials: opts
+                .keep_potentials
+                .then(|| hi.iter().zip(&lo).map(|(h, l)| h + l).collect()),
         })
     }
 }

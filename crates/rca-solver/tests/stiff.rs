@@ -200,14 +200,12 @@ fn a_million_in_series() {
         "1e6 in series, solved as a system: rel error {err:.2e}, imbalance {:.2e}",
         s.current_imbalance
     );
-    // The floor of any potential-based solve: node potentials are doubles (spacing 1.1e-16 near
-    // 0.5 V) while the drop across a stiff link is I/g ≈ 1e-11 V here, so each link's current
-    // is known to ~1e-5 and the terminal current to ~1e-7. Kirchhoff balances (the imbalance
-    // is a sum of residuals, which refinement drives to round-off), so the imbalance does not
-    // reveal it. rca never solves chains: rca-network replaces them by their exact series
-    // resistance first (its test `series_chains_are_eliminated_exactly` reaches 1e-16 on the
-    // same million-link chain). Stated in docs/numerics.md.
-    assert!(err < 1e-5, "{err:e}");
+    // Potentials stored as doubles could not do this: their spacing near 0.5 V is 1.1e-16
+    // while the drop across a stiff link is I/g ≈ 1e-11 V, so each link's current would be
+    // known to ~1e-5 and R to ~3e-7 (measured before the solver kept its potentials in
+    // double-double). Kirchhoff would still balance, so the imbalance could not reveal it.
+    // rca-network also removes chains before the solve (series elimination).
+    assert!(err < 1e-12, "{err:e}");
     assert!(s.current_imbalance < 1e-12);
 }
 

@@ -2,7 +2,12 @@
 //! the extended-precision reference of the stiff-case tests. Only the operations the
 //! reference needs; no claim of full IEEE-style correctness beyond that.
 
-#![allow(dead_code, missing_docs, clippy::should_implement_trait, clippy::unwrap_used)]
+#![allow(
+    dead_code,
+    missing_docs,
+    clippy::should_implement_trait,
+    clippy::unwrap_used
+)]
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Dd {
