@@ -303,3 +303,70 @@ fn deep_wall_overlap_policy() {
         r.stderr
     );
 }
+
+#[test]
+fn solver_choice_and_rows_that_miss_the_tolerance() {
+    let dir = fixture("liggghts_small");
+    let d = dir.to_str().unwrap();
+    let chol = run(&[
+        "process",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "--quiet",
+        "--solver",
+        "cholesky",
+    ])
+    .rows();
+    let cg = run(&[
+        "process",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "--quiet",
+        "--solver",
+        "cg",
+    ])
+    .rows();
+    for (a, b) in chol.iter().zip(&cg) {
+        assert_eq!(
+            (a["status"].as_str(), a["solver"].as_str()),
+            ("ok", "cholesky")
+        );
+        assert_eq!((b["status"].as_str(), b["solver"].as_str()), ("ok", "cg"));
+        let (ra, rb) = (num(a, "resistance_ohm"), num(b, "resistance_ohm"));
+        let est = num(b, "error_estimate");
+        assert!(est <= 1e-9);
+        assert!(
+            ((ra - rb) / ra).abs() <= est,
+            "CG off by more than its estimate"
+        );
+        assert!(num(a, "error_estimate") < 1e-15);
+    }
+    // A tolerance CG cannot reach: the row says so and carries no resistance.
+    let strict = run(&[
+        "process",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "--quiet",
+        "--solver",
+        "cg",
+        "--tolerance",
+        "1e-17",
+    ]);
+    assert_eq!(strict.code, 0);
+    for r in strict.rows() {
+        assert_eq!(r["status"], "inaccurate");
+        assert_eq!(r["resistance_ohm"], "");
+        assert_eq!(r["resistance_full_ohm"], "");
+        assert_eq!(r["connected"], "true");
+        assert!(num(&r, "error_estimate") > 1e-17);
+    }
+}

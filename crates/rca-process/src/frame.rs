@@ -9,10 +9,10 @@ use rca_dump::{
 use rca_model::{pair_resistance, wall_half_resistance};
 use rca_network::{Attachment, ContactNetwork, Reduction};
 use rca_scene::{ElectrodeContact, Scene, Surface};
-use rca_solver::SolveOptions;
+use rca_solver::{SolveOptions, SymbolicCache};
 
 use crate::ProcessError;
-use crate::row::{Row, Timings};
+use crate::row::{Row, Status, Timings};
 
 /// Everything a frame needs from the run, shared by all frames.
 #[derive(Clone, Copy, Debug)]
@@ -29,6 +29,10 @@ pub struct FrameConfig<'a> {
     pub wall_layout: Option<&'a LocalLayout>,
     /// Full-furnace factors of this conduction mode.
     pub report: rca_scene::Report,
+    /// Solver options.
+    pub solve: SolveOptions,
+    /// Symbolic analyses shared by the frames of a run.
+    pub cache: Option<&'a SymbolicCache>,
 }
 
 /// The raw frames of one timestep.
@@ -420,9 +424,10 @@ pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, P
     let mut row = Row {
         timestep: atoms.timestep,
         time_s: scene.dump.dt.map(|dt| step_time(atoms.timestep, dt)),
-        resistance_ohm: f64::INFINITY,
-        resistance_full_ohm: f64::INFINITY,
+        resistance_ohm: Some(f64::INFINITY),
+        resistance_full_ohm: Some(f64::INFINITY),
         connected: false,
+        status: Status::Open,
         n_particles: atoms.ids.len(),
         n_conductive: parts.conductive.len(),
         n_contacts,
@@ -430,6 +435,8 @@ pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, P
         n_anode: anod.len(),
         n_network: stats.n_network,
         n_deep,
+        solver: None,
+        error_estimate: None,
         current_imbalance: None,
         residual: None,
         timings: Timings::default(),
@@ -437,24 +444,36 @@ pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, P
     match reduction {
         Reduction::Open => {}
         Reduction::Short { .. } => {
-            row.resistance_ohm = 0.0;
+            row.resistance_ohm = Some(0.0);
             row.connected = true;
+            row.status = Status::Short;
             row.current_imbalance = Some(0.0);
             row.residual = Some(0.0);
+            row.error_estimate = Some(0.0);
         }
         Reduction::Connected { grounded, .. } => {
             let sol = grounded
-                .solve(&SolveOptions::default())
+                .solve_with(&cfg.solve, cfg.cache)
                 .map_err(|e| frame_err(&atoms, format!("solve failed: {e}")))?;
-            row.resistance_ohm = sol.resistance_ohm;
             row.connected = true;
+            row.solver = Some(sol.method);
+            row.error_estimate = Some(sol.error_estimate);
             row.current_imbalance = Some(sol.current_imbalance);
             row.residual = Some(sol.residual);
+            if sol.converged {
+                row.status = Status::Ok;
+                row.resistance_ohm = Some(sol.resistance_ohm);
+            } else {
+                // Not solved to the requested accuracy: say so instead of writing a number.
+                row.status = Status::Inaccurate;
+                row.resistance_ohm = None;
+            }
         }
     }
     let rep = cfg.report;
-
-    row.resistance_full_ohm = row.resistance_ohm * rep.series / (rep.parallel * rep.length_scale);
+    row.resistance_full_ohm = row
+        .resistance_ohm
+        .map(|r| r * rep.series / (rep.parallel * rep.length_scale));
     let t4 = Instant::now();
     row.timings = Timings {
         parse_s: (t1 - t0).as_secs_f64(),

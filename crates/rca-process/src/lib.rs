@@ -16,5 +16,5 @@ mod run;
 pub use error::ProcessError;
 pub use frame::{FrameConfig, FrameInput, process_frame};
 pub use inputs::{Inputs, default_scene_path, resolve_inputs};
-pub use row::{CSV_COLUMNS, Row, TIMING_COLUMNS, Timings};
+pub use row::{CSV_COLUMNS, Row, Status, TIMING_COLUMNS, Timings};
 pub use run::{RunEvent, RunOptions, RunSummary, run};

@@ -13,6 +13,31 @@ pub struct Timings {
     pub solve_s: f64,
 }
 
+/// What a row's resistance means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Solved to the requested accuracy.
+    Ok,
+    /// No conductive path: resistance `inf`.
+    Open,
+    /// A particle is ideally attached to both electrodes: resistance 0.
+    Short,
+    /// The solver could not reach the requested accuracy; no resistance is written.
+    Inaccurate,
+}
+
+impl Status {
+    /// The CSV word.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Open => "open",
+            Status::Short => "short",
+            Status::Inaccurate => "inaccurate",
+        }
+    }
+}
+
 /// The result for one timestep.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
@@ -20,12 +45,15 @@ pub struct Row {
     pub timestep: u64,
     /// `timestep · dt` in s, when the scene gives `dt`.
     pub time_s: Option<f64>,
-    /// Model resistance between cathode and anode in Ω (`inf` for an open circuit).
-    pub resistance_ohm: f64,
+    /// Model resistance between cathode and anode in Ω (`inf` for an open circuit; `None`
+    /// when the solve did not reach the requested accuracy).
+    pub resistance_ohm: Option<f64>,
     /// `resistance_ohm · series / (parallel · length_scale)` in Ω.
-    pub resistance_full_ohm: f64,
+    pub resistance_full_ohm: Option<f64>,
     /// Whether a conductive path joins the electrodes.
     pub connected: bool,
+    /// What the resistance means.
+    pub status: Status,
     /// Particles in the frame.
     pub n_particles: usize,
     /// Particles of a conductive material.
@@ -40,6 +68,10 @@ pub struct Row {
     pub n_network: usize,
     /// Contacts handled by the deep-overlap policy (pairs and walls).
     pub n_deep: usize,
+    /// Solver used (`None` when nothing was solved).
+    pub solver: Option<rca_solver::Method>,
+    /// Estimated relative error of the resistance.
+    pub error_estimate: Option<f64>,
     /// `|I_cathode − I_anode| / I`; empty for an open circuit.
     pub current_imbalance: Option<f64>,
     /// Relative backward error of the solve; empty for an open circuit.
@@ -64,6 +96,9 @@ pub const CSV_COLUMNS: &[&str] = &[
     "n_deep",
     "current_imbalance",
     "residual",
+    "status",
+    "solver",
+    "error_estimate",
 ];
 
 /// Extra columns with `--timings`.
@@ -89,8 +124,8 @@ impl Row {
         let mut f = vec![
             self.timestep.to_string(),
             opt(self.time_s),
-            fmt_f64(self.resistance_ohm),
-            fmt_f64(self.resistance_full_ohm),
+            opt(self.resistance_ohm),
+            opt(self.resistance_full_ohm),
             self.connected.to_string(),
             self.n_particles.to_string(),
             self.n_conductive.to_string(),
@@ -101,6 +136,13 @@ impl Row {
             self.n_deep.to_string(),
             opt(self.current_imbalance),
             opt(self.residual),
+            self.status.as_str().to_string(),
+            match self.solver {
+                Some(rca_solver::Method::Cg) => "cg".to_string(),
+                Some(_) => "cholesky".to_string(),
+                None => String::new(),
+            },
+            opt(self.error_estimate),
         ];
         if timings {
             let t = self.timings;

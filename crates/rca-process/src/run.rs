@@ -24,6 +24,8 @@ pub struct RunOptions {
     pub timings: bool,
     /// Frames in flight at once (memory is bounded by this many frames).
     pub batch: usize,
+    /// Solver options (method, tolerance).
+    pub solve: rca_solver::SolveOptions,
 }
 
 /// Progress reported while running.
@@ -124,6 +126,7 @@ pub fn run(
             opts.cathode
         )));
     }
+    let cache = rca_solver::SymbolicCache::new();
     let cfg = FrameConfig {
         scene,
         cathode,
@@ -131,6 +134,8 @@ pub fn run(
         pair_layout: inputs.pairs.as_ref().map(|(_, l)| l),
         wall_layout: inputs.walls.as_ref().map(|(_, l)| l),
         report: scene.report_for(&opts.cathode, &opts.anode),
+        solve: opts.solve,
+        cache: Some(&cache),
     };
     let mut atoms = DumpSeries::open(inputs.atoms.clone())?;
     let mut pairs = inputs

@@ -13,14 +13,11 @@
 //! factor. The reported `current_imbalance = |I_source − I_sink| / I` is therefore a true
 //! Kirchhoff check of the refined solution, not of the factor's round-off.
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::Par;
 use faer::prelude::*;
-use faer::sparse::linalg::cholesky::{
-    LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
-};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
-use faer::{Conj, Par, Side};
+
+use crate::factor::{Factor, SymbolicCache, analyse};
 
 use crate::compensated::Dd;
 
@@ -77,9 +74,31 @@ pub enum SolveError {
     Factorization(String),
 }
 
+/// Which linear solver to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Cholesky unless its factor would exceed [`SolveOptions::max_factor_bytes`].
+    Auto,
+    /// Sparse Cholesky with mixed-precision refinement (the default path).
+    Cholesky,
+    /// Jacobi-preconditioned conjugate gradients on the flux-form operator, for frames too
+    /// large to factor; it stops on an estimate of the error in R.
+    Cg,
+}
+
 /// Options of [`GroundedNetwork::solve`].
 #[derive(Clone, Copy, Debug)]
 pub struct SolveOptions {
+    /// Solver choice (default [`Method::Auto`]).
+    pub method: Method,
+    /// Largest acceptable relative error estimate of R (default 1e-9); a solve that cannot
+    /// reach it is reported with `converged = false`.
+    pub tolerance: f64,
+    /// `Auto` uses CG when the Cholesky factor would take more bytes than this (default
+    /// 4 GiB).
+    pub max_factor_bytes: usize,
+    /// Maximum CG iterations (default 100 000).
+    pub max_iterations: usize,
     /// Maximum iterative-refinement steps (default 10; it stops earlier once the residual
     /// stops decreasing).
     pub max_refinement: usize,
@@ -87,13 +106,17 @@ pub struct SolveOptions {
     pub keep_potentials: bool,
     /// Threads for the factorisation and triangular solves (default `Par::Seq`: callers
     /// that process frames in parallel want one thread per frame, and a sequential
-    /// factorisation gives the same bits whatever the machine).
+    /// factorisation gives the same bits for any number of frames in flight).
     pub par: Par,
 }
 
 impl Default for SolveOptions {
     fn default() -> Self {
         SolveOptions {
+            method: Method::Auto,
+            tolerance: 1e-9,
+            max_factor_bytes: 4 << 30,
+            max_iterations: 100_000,
             max_refinement: 10,
             keep_potentials: false,
             par: Par::Seq,
@@ -101,68 +124,10 @@ impl Default for SolveOptions {
     }
 }
 
-/// A numeric Cholesky factor `L Lᵀ = P A Pᵀ` (AMD ordering) with its symbolic analysis.
-struct Factor {
-    symbolic: SymbolicCholesky<u32>,
-    values: Vec<f64>,
-    par: Par,
-}
-
-impl Factor {
-    fn new(a: &SparseColMat<u32, f64>, par: Par) -> Result<Self, SolveError> {
-        let err = |e: &dyn std::fmt::Debug| SolveError::Factorization(format!("{e:?}"));
-        let symbolic = factorize_symbolic_cholesky(
-            a.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| err(&e))?;
-        let mut values = Vec::new();
-        values
-            .try_reserve_exact(symbolic.len_val())
-            .map_err(|_| SolveError::Factorization("out of memory for the factor".into()))?;
-        values.resize(symbolic.len_val(), 0.0);
-        let mut mem = MemBuffer::try_new(
-            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
-        )
-        .map_err(|e| err(&e))?;
-        symbolic
-            .factorize_numeric_llt(
-                &mut values,
-                a.as_ref(),
-                Side::Lower,
-                LltRegularization::default(),
-                par,
-                MemStack::new(&mut mem),
-                Default::default(),
-            )
-            .map_err(|e| err(&e))?;
-        Ok(Factor {
-            symbolic,
-            values,
-            par,
-        })
-    }
-
-    fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
-        let mut mem = MemBuffer::new(
-            self.symbolic
-                .solve_in_place_scratch::<f64>(rhs.ncols(), self.par),
-        );
-        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
-            Conj::No,
-            rhs,
-            self.par,
-            MemStack::new(&mut mem),
-        );
-    }
-}
-
 /// The result of a solve, for 1 V between source and sink.
 #[derive(Clone, Debug)]
 pub struct Solution {
-    /// Two-terminal resistance in Ω: `2 / (I_source + I_sink)`.
+    /// Two-terminal resistance in Ω.
     pub resistance_ohm: f64,
     /// Current out of the source in A.
     pub current_source: f64,
@@ -170,11 +135,18 @@ pub struct Solution {
     pub current_sink: f64,
     /// `|I_source − I_sink| / I`, the Kirchhoff check.
     pub current_imbalance: f64,
-    /// Normwise relative backward error `‖b − A x‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)`, the larger of the
-    /// two solves.
+    /// Normwise relative backward error `‖b − A x‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)`.
     pub residual: f64,
-    /// Refinement steps taken (largest of the two solves).
+    /// Refinement steps (Cholesky) or iterations (CG) taken.
     pub refinement_steps: usize,
+    /// The method that produced this solution.
+    pub method: Method,
+    /// Estimated relative error of `resistance_ohm`: for Cholesky the larger of the Kirchhoff
+    /// imbalance and the backward error after refinement; for CG the Strakoš–Tichý estimate
+    /// of the energy-norm error, which is the relative error of the energy-based current.
+    pub error_estimate: f64,
+    /// Whether `error_estimate ≤ tolerance`.
+    pub converged: bool,
     /// Potentials of the free nodes in V, when asked for.
     pub potentials: Option<Vec<f64>>,
 }
@@ -182,10 +154,10 @@ pub struct Solution {
 /// A resistor network with every free node connected to a terminal.
 #[derive(Clone, Debug)]
 pub struct GroundedNetwork {
-    n_free: usize,
-    edges: Vec<(u32, u32, f64)>,
-    terminal_edges: [Vec<(u32, f64)>; 2],
-    direct: f64,
+    pub(crate) n_free: usize,
+    pub(crate) edges: Vec<(u32, u32, f64)>,
+    pub(crate) terminal_edges: [Vec<(u32, f64)>; 2],
+    pub(crate) direct: f64,
 }
 
 /// Collects edges; [`GroundedNetworkBuilder::build`] validates them.
@@ -439,7 +411,7 @@ impl GroundedNetwork {
     /// `y = A x` in flux form, `y_i = Σ_j g_ij (x_i − x_j) + Σ_t g_it x_i`: the diagonal is
     /// never formed, so a weak contact beside a strong one keeps its weight (in `A_ii = 1e15 +
     /// 1` the 1 would be lost).
-    fn apply(&self, x: &[f64], y: &mut [f64]) {
+    pub(crate) fn apply(&self, x: &[f64], y: &mut [f64]) {
         y.fill(0.0);
         for &(a, b, g) in &self.edges {
             let (a, b) = (a as usize, b as usize);
@@ -505,7 +477,7 @@ impl GroundedNetwork {
 
     /// Currents (A) out of the source, `Σ g (1 − x_i)`, and into the sink, `Σ g x_i`, each
     /// plus the direct edge, from double-double potentials, in double-double.
-    fn terminal_currents(&self, hi: &[f64], lo: &[f64]) -> (f64, f64) {
+    pub(crate) fn terminal_currents(&self, hi: &[f64], lo: &[f64]) -> (f64, f64) {
         let mut out = [Dd::default(), Dd::default()];
         for (t, list) in self.terminal_edges.iter().enumerate() {
             for &(a, g) in list {
@@ -529,6 +501,16 @@ impl GroundedNetwork {
     /// drop of 1e-12 V across a very conductive contact, and the current through it would be
     /// wrong in its fourth digit; in double-double it keeps sixteen.
     pub fn solve(&self, opts: &SolveOptions) -> Result<Solution, SolveError> {
+        self.solve_with(opts, None)
+    }
+
+    /// [`GroundedNetwork::solve`], reusing symbolic analyses from `cache` when the sparsity
+    /// pattern has been seen before.
+    pub fn solve_with(
+        &self,
+        opts: &SolveOptions,
+        cache: Option<&SymbolicCache>,
+    ) -> Result<Solution, SolveError> {
         let n = self.n_free;
         if n == 0 {
             // Only direct source–sink conductance (the builder guarantees it is positive).
@@ -539,11 +521,21 @@ impl GroundedNetwork {
                 current_imbalance: 0.0,
                 residual: 0.0,
                 refinement_steps: 0,
+                method: Method::Cholesky,
+                error_estimate: 0.0,
+                converged: true,
                 potentials: opts.keep_potentials.then(Vec::new),
             });
         }
+        if opts.method == Method::Cg {
+            return Ok(self.solve_cg(opts));
+        }
         let asm = self.assemble();
-        let llt = Factor::new(&asm.matrix, opts.par)?;
+        let symbolic = analyse(&asm.matrix, cache)?;
+        if opts.method == Method::Auto && Factor::bytes(&symbolic) > opts.max_factor_bytes {
+            return Ok(self.solve_cg(opts));
+        }
+        let llt = Factor::new(&asm.matrix, symbolic, opts.par)?;
         let mut b = Mat::<f64>::zeros(n, 1);
         for &(a, g) in &self.terminal_edges[0] {
             b[(a as usize, 0)] += g;
@@ -578,13 +570,19 @@ impl GroundedNetwork {
         let residual = if denom > 0.0 { rnorm / denom } else { 0.0 };
         let (i_source, i_sink) = self.terminal_currents(&hi, &lo);
         let mean = 0.5 * (i_source + i_sink);
+        let imbalance = (i_source - i_sink).abs() / mean;
+        // R itself is rounded to a double: no estimate below half an ulp.
+        let error_estimate = imbalance.max(residual).max(0.5 * f64::EPSILON);
         Ok(Solution {
             resistance_ohm: 1.0 / mean,
             current_source: i_source,
             current_sink: i_sink,
-            current_imbalance: (i_source - i_sink).abs() / mean,
+            current_imbalance: imbalance,
             residual,
             refinement_steps: steps,
+            method: Method::Cholesky,
+            error_estimate,
+            converged: error_estimate <= opts.tolerance,
             potentials: opts
                 .keep_potentials
                 .then(|| hi.iter().zip(&lo).map(|(h, l)| h + l).collect()),

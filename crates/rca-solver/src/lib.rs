@@ -6,9 +6,12 @@
 //! (floating) system cannot be expressed; [`GroundedNetwork::solve`] then factors the reduced
 //! Laplacian with faer's sparse Cholesky and reports the Kirchhoff check and the residual.
 
+mod cg;
 pub mod compensated;
+mod factor;
 mod grounded;
 
+pub use factor::SymbolicCache;
 pub use grounded::{
-    GroundedNetwork, GroundedNetworkBuilder, Solution, SolveError, SolveOptions, Terminal,
+    GroundedNetwork, GroundedNetworkBuilder, Method, Solution, SolveError, SolveOptions, Terminal,
 };

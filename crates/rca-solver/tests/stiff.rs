@@ -285,3 +285,92 @@ fn star_complete_graph_and_touching_electrodes() {
     let s = solve(1, &[(1, 2, 4.0), (0, 1, 1.0), (0, 2, 1.0)]);
     assert!(rel(s.resistance_ohm, 1.0 / 4.5) < 1e-15);
 }
+
+fn build(n_free: usize, edges: &[(usize, usize, f64)]) -> GroundedNetwork {
+    let (src, snk) = (n_free, n_free + 1);
+    let mut b = GroundedNetwork::builder(n_free);
+    for &(x, y, g) in edges {
+        if x < n_free && y < n_free {
+            b.edge(x, y, g);
+        } else if x < n_free || y < n_free {
+            let (a, t) = if x < n_free { (x, y) } else { (y, x) };
+            b.terminal_edge(
+                a,
+                if t == src {
+                    Terminal::Source
+                } else {
+                    Terminal::Sink
+                },
+                g,
+            );
+        } else {
+            assert!((x == src && y == snk) || (x == snk && y == src));
+            b.direct(g);
+        }
+    }
+    b.build().unwrap()
+}
+
+#[test]
+fn conjugate_gradients_report_their_error_honestly() {
+    use rca_solver::Method;
+    for (spread, max_iterations) in [(0.0, 20_000), (3.0, 20_000), (12.0, 3_000)] {
+        let (n, edges) = random_packing(3000, spread, 21);
+        let net = build(n, &edges);
+        let direct = net.solve(&SolveOptions::default()).unwrap();
+        let opts = SolveOptions {
+            method: Method::Cg,
+            max_iterations,
+            ..Default::default()
+        };
+        let cg = net.solve(&opts).unwrap();
+        let err = rel(cg.resistance_ohm, direct.resistance_ohm);
+        println!(
+            "CG, {n} nodes, spread 1e{spread}: {} iterations, converged {}, estimate {:.1e}, actual error {err:.1e}",
+            cg.refinement_steps, cg.converged, cg.error_estimate
+        );
+        println!(
+            "    imbalance {:.1e} (Cholesky: {:.1e})",
+            cg.current_imbalance, direct.current_imbalance
+        );
+        assert_eq!(cg.method, Method::Cg);
+        if cg.converged {
+            assert!(err <= opts.tolerance, "claimed converged but error {err:e}");
+            // R from the energy is a lower bound (Dirichlet's principle).
+            assert!(cg.resistance_ohm <= direct.resistance_ohm * (1.0 + 1e-15));
+        } else {
+            assert!(cg.error_estimate > opts.tolerance);
+        }
+        if spread == 0.0 {
+            assert!(cg.converged, "a uniform network must converge");
+        }
+        if spread == 12.0 {
+            assert!(
+                !cg.converged,
+                "Jacobi-CG is not expected to converge on 12 decades in 3000 iterations"
+            );
+        }
+    }
+}
+
+#[test]
+fn symbolic_analysis_is_reused_for_a_repeated_pattern() {
+    let cache = rca_solver::SymbolicCache::new();
+    let (n, edges) = random_packing(500, 6.0, 4);
+    let first = build(n, &edges)
+        .solve_with(&SolveOptions::default(), Some(&cache))
+        .unwrap();
+    // Same pattern, conductances doubled: R halves, the analysis is reused.
+    let doubled: Vec<_> = edges.iter().map(|&(a, b, g)| (a, b, 2.0 * g)).collect();
+    let second = build(n, &doubled)
+        .solve_with(&SolveOptions::default(), Some(&cache))
+        .unwrap();
+    assert_eq!(cache.hits(), 1);
+    assert!(rel(second.resistance_ohm, first.resistance_ohm / 2.0) < 1e-15);
+    // A different pattern is analysed afresh.
+    let (n2, edges2) = random_packing(500, 6.0, 5);
+    build(n2, &edges2)
+        .solve_with(&SolveOptions::default(), Some(&cache))
+        .unwrap();
+    assert_eq!(cache.hits(), 1);
+}

@@ -84,6 +84,24 @@ struct ProcessArgs {
     /// No progress bar and no warnings on stderr.
     #[arg(long, short)]
     quiet: bool,
+    /// Linear solver: sparse Cholesky, conjugate gradients, or Cholesky unless the factor
+    /// would exceed --max-factor-gib.
+    #[arg(long, value_enum, default_value = "auto")]
+    solver: SolverArg,
+    /// Largest acceptable estimated relative error of a resistance; a frame that cannot be
+    /// solved to it gets status `inaccurate` and no resistance.
+    #[arg(long, default_value_t = 1e-9)]
+    tolerance: f64,
+    /// With --solver auto, use CG when the Cholesky factor of a frame would exceed this, GiB.
+    #[arg(long, default_value_t = 4.0)]
+    max_factor_gib: f64,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SolverArg {
+    Auto,
+    Cholesky,
+    Cg,
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
@@ -113,7 +131,27 @@ fn process(args: ProcessArgs) -> Result<()> {
         .num_threads(threads)
         .build()
         .context("starting worker threads")?;
+    if !(args.tolerance.is_finite() && args.tolerance > 0.0) {
+        anyhow::bail!("--tolerance must be positive, got {}", args.tolerance);
+    }
+    if !(args.max_factor_gib.is_finite() && args.max_factor_gib > 0.0) {
+        anyhow::bail!(
+            "--max-factor-gib must be positive, got {}",
+            args.max_factor_gib
+        );
+    }
+    let solve = rca_solver::SolveOptions {
+        method: match args.solver {
+            SolverArg::Auto => rca_solver::Method::Auto,
+            SolverArg::Cholesky => rca_solver::Method::Cholesky,
+            SolverArg::Cg => rca_solver::Method::Cg,
+        },
+        tolerance: args.tolerance,
+        max_factor_bytes: (args.max_factor_gib * (1u64 << 30) as f64) as usize,
+        ..Default::default()
+    };
     let opts = RunOptions {
+        solve,
         cathode: args.cathode.clone(),
         anode: args.anode.clone(),
         timings: args.timings,
