@@ -342,7 +342,7 @@ fn solver_choice_and_rows_that_miss_the_tolerance() {
         let est = num(b, "error_estimate");
         assert!(est <= 1e-9);
         assert!(
-            ((ra - rb) / ra).abs() <= est,
+            ((ra - rb) / ra).abs() <= est + 4.0 * f64::EPSILON,
             "CG off by more than its estimate"
         );
         assert!(num(a, "error_estimate") < 1e-15);

@@ -6,6 +6,7 @@
 mod analytic;
 mod bad_input;
 mod common;
+mod dem;
 mod extreme;
 mod liggghts;
 mod liggghts_fix;

@@ -16,7 +16,7 @@ use crate::compensated::Dd;
 use crate::grounded::{GroundedNetwork, Method, Solution, SolveOptions};
 
 /// Iterations of delay of the error estimate.
-const DELAY: usize = 25;
+const DELAY: usize = 50;
 
 impl GroundedNetwork {
     /// Dissipated power (W) for 1 V with the free potentials `x`: `Σ g (Δx)²` over every edge,
@@ -36,6 +36,96 @@ impl GroundedNetwork {
         }
         e.add(self.direct);
         e.value()
+    }
+
+    /// A rigorous bracket `[R_low, R_high]` of the resistance from approximate potentials.
+    ///
+    /// `R_low = 1/E(x)` (Dirichlet: the power of any potentials with the terminals fixed is at
+    /// least `I*`). For `R_high` (Thomson: the power `Σ f²/g` of any flow obeying Kirchhoff's
+    /// current law at every free node, with total current `J`, is at least `J² R*`) the
+    /// branch currents `g Δx` are made exactly divergence-free by routing each node's
+    /// imbalance to a terminal along a breadth-first spanning tree.
+    pub(crate) fn bracket(&self, x: &[f64]) -> (f64, f64) {
+        let n = self.n_free;
+        let (src, snk) = (n, n + 1);
+        // All edges as (a, b, g) over n + 2 nodes, flows from a to b.
+        let mut all: Vec<(usize, usize, f64)> = self
+            .edges
+            .iter()
+            .map(|&(a, b, g)| (a as usize, b as usize, g))
+            .collect();
+        for (t, list) in self.terminal_edges.iter().enumerate() {
+            for &(a, g) in list {
+                all.push(if t == 0 {
+                    (src, a as usize, g)
+                } else {
+                    (a as usize, snk, g)
+                });
+            }
+        }
+        let pot = |v: usize| {
+            if v == src {
+                1.0
+            } else if v == snk {
+                0.0
+            } else {
+                x[v]
+            }
+        };
+        let mut flow: Vec<f64> = all.iter().map(|&(a, b, g)| g * (pot(a) - pot(b))).collect();
+        let mut adj = vec![Vec::new(); n + 2];
+        for (k, &(a, b, _)) in all.iter().enumerate() {
+            adj[a].push(k);
+            adj[b].push(k);
+        }
+        // Breadth-first tree from both terminals.
+        let mut parent_edge = vec![usize::MAX; n + 2];
+        let mut seen = vec![false; n + 2];
+        let mut order = Vec::with_capacity(n);
+        let mut queue = std::collections::VecDeque::from([src, snk]);
+        seen[src] = true;
+        seen[snk] = true;
+        while let Some(v) = queue.pop_front() {
+            for &k in &adj[v] {
+                let w = if all[k].0 == v { all[k].1 } else { all[k].0 };
+                if !seen[w] {
+                    seen[w] = true;
+                    parent_edge[w] = k;
+                    order.push(w);
+                    queue.push_back(w);
+                }
+            }
+        }
+        let mut out = vec![0.0; n + 2];
+        for (k, &(a, b, _)) in all.iter().enumerate() {
+            out[a] += flow[k];
+            out[b] -= flow[k];
+        }
+        for &v in order.iter().rev() {
+            let k = parent_edge[v];
+            let excess = out[v];
+            let p = if all[k].0 == v { all[k].1 } else { all[k].0 };
+            // Reduce v's outflow to zero through its tree edge; the parent takes it over.
+            if all[k].0 == v {
+                flow[k] -= excess;
+            } else {
+                flow[k] += excess;
+            }
+            out[v] = 0.0;
+            out[p] += excess;
+        }
+        let mut power = Dd::default();
+        let mut current = Dd::default();
+        for (k, &(a, _, g)) in all.iter().enumerate() {
+            power.add_prod(flow[k] / g, flow[k]);
+            if a == src {
+                current.add(flow[k]);
+            }
+        }
+        power.add(self.direct);
+        current.add(self.direct);
+        let j = current.value();
+        (1.0 / self.energy(x), power.value() / (j * j))
     }
 
     pub(crate) fn solve_cg(&self, opts: &SolveOptions) -> Solution {
@@ -84,11 +174,11 @@ impl GroundedNetwork {
             if window.len() == DELAY {
                 let energy_error: f64 = window.iter().sum();
                 estimate = energy_error / self.energy(&x).max(f64::MIN_POSITIVE);
-                if estimate <= 0.1 * opts.tolerance {
-                    // The energy converges twice as fast as the currents: go on until
-                    // Kirchhoff holds too.
-                    let (s, t) = self.terminal_currents(&x, &vec![0.0; n]);
-                    if (s - t).abs() / (0.5 * (s + t)) <= opts.tolerance {
+                if estimate <= 0.01 * opts.tolerance && iterations % DELAY == 0 {
+                    // The cheap estimate can be optimistic while CG stagnates: stop only
+                    // when the rigorous bracket is narrow enough too.
+                    let (low, high) = self.bracket(&x);
+                    if 0.5 * (high - low) / low <= opts.tolerance {
                         break;
                     }
                 }
@@ -103,7 +193,7 @@ impl GroundedNetwork {
                 p[i] = z[i] + beta * p[i];
             }
         }
-        let energy = self.energy(&x);
+        let (low, high) = self.bracket(&x);
         let lo = vec![0.0; n];
         let (i_source, i_sink) = self.terminal_currents(&x, &lo);
         let mean = 0.5 * (i_source + i_sink);
@@ -112,13 +202,20 @@ impl GroundedNetwork {
         let b_norm = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let x_norm = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let residual = rnorm / (a_norm * x_norm + b_norm).max(f64::MIN_POSITIVE);
-        // Two independent tests must pass: the energy-error estimate, which can be optimistic
-        // while CG stagnates, and Kirchhoff's law at the terminals.
+        // The reported R is the middle of the rigorous bracket and its error estimate the
+        // bracket's half-width (relative), never below half an ulp.
         let imbalance = (i_source - i_sink).abs() / mean;
-        // R itself is rounded to a double: no estimate below half an ulp.
-        let error_estimate = estimate.max(imbalance).max(0.5 * f64::EPSILON);
+        let resistance = 0.5 * (low + high);
+        // |mid − R*| ≤ (high − low)/2 and R* ≥ low.
+        let half_width = if high.is_finite() && low.is_finite() && low > 0.0 {
+            0.5 * (high - low) / low
+        } else {
+            f64::INFINITY
+        };
+        let error_estimate = half_width.max(0.5 * f64::EPSILON);
+        let _ = estimate;
         Solution {
-            resistance_ohm: 1.0 / energy,
+            resistance_ohm: resistance,
             current_source: i_source,
             current_sink: i_sink,
             current_imbalance: imbalance,

@@ -334,10 +334,15 @@ fn conjugate_gradients_report_their_error_honestly() {
             cg.current_imbalance, direct.current_imbalance
         );
         assert_eq!(cg.method, Method::Cg);
+        // The estimate is the half-width of a rigorous bracket (Dirichlet and Thomson), so
+        // it must hold whether or not CG converged.
+        assert!(
+            err <= cg.error_estimate + 4.0 * f64::EPSILON,
+            "error {err:e} beyond estimate {:e}",
+            cg.error_estimate
+        );
         if cg.converged {
             assert!(err <= opts.tolerance, "claimed converged but error {err:e}");
-            // R from the energy is a lower bound (Dirichlet's principle).
-            assert!(cg.resistance_ohm <= direct.resistance_ohm * (1.0 + 1e-15));
         } else {
             assert!(cg.error_estimate > opts.tolerance);
         }

@@ -28,6 +28,9 @@ enum Command {
     Process(ProcessArgs),
     /// Write the furnace sector geometry: STL meshes, LIGGGHTS deck variables and scene.toml.
     Furnace(FurnaceArgs),
+    /// Run the native DEM reference on a scene written by `rca furnace`, writing
+    /// LIGGGHTS-format dumps that `rca process` reads.
+    Dem(rca_dem::cli::DemArgs),
 }
 
 #[derive(Args)]
@@ -294,6 +297,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Process(a) => process(a),
         Command::Furnace(a) => furnace(a),
+        Command::Dem(a) => rca_dem::cli::main(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,104 @@
+//! The `rca dem` command: `rca dem GEN --out DIR [--time S] [--dump-every S] [--seed N]
+//! [--threads N] [--quiet]`. Wire it into the `rca` binary with a `Dem(rca_dem::cli::DemArgs)`
+//! subcommand and `Command::Dem(a) => rca_dem::cli::main(a)`.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::sim::{DemConfig, run_with_progress};
+
+/// Run the native DEM on a furnace geometry written by `rca furnace`.
+#[derive(Args, Debug, Clone)]
+pub struct DemArgs {
+    /// Directory written by `rca furnace --out GEN` (case.toml, scene.toml, meshes, …).
+    #[arg(value_name = "GEN")]
+    pub gen_dir: PathBuf,
+    /// Output directory for dumps, scene.toml and logs (created).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 20.0)]
+    pub time: f64,
+    /// Interval between dumps (and log rows), s.
+    #[arg(long, default_value_t = 1.0)]
+    pub dump_every: f64,
+    /// Seed of consumption and insertion.
+    #[arg(long, default_value_t = 15_485_941)]
+    pub seed: u64,
+    /// Worker threads [default: all cores]; the output does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Prefill time, s (0 = fill through the feed ports only).
+    #[arg(long, default_value_t = 2.0)]
+    pub prefill: f64,
+    /// Consumption start, s (never before the prefill ends).
+    #[arg(long, default_value_t = 0.0)]
+    pub consume_start: f64,
+    /// Rolling friction coefficient (LIGGGHTS `rolling_friction cdt`) for every pair [default: off].
+    #[arg(long)]
+    pub rolling_friction: Option<f64>,
+    /// Write no dumps (for timing).
+    #[arg(long)]
+    pub no_dumps: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs `rca dem`.
+pub fn main(args: DemArgs) -> anyhow::Result<()> {
+    let mut cfg = DemConfig::new(&args.gen_dir, &args.out);
+    cfg.time = args.time;
+    cfg.dump_every = args.dump_every;
+    cfg.seed = args.seed;
+    cfg.threads = args.threads;
+    cfg.prefill = args.prefill;
+    cfg.consume_start = args.consume_start;
+    cfg.rolling_friction = args.rolling_friction;
+    cfg.no_dumps = args.no_dumps;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::new(1);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} steps {msg} (eta {eta})",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        b
+    };
+    let sum = run_with_progress(&cfg, &mut |step, total, n| {
+        bar.set_length(total);
+        bar.set_position(step);
+        bar.set_message(format!("{n} particles"));
+    })
+    .with_context(|| {
+        format!(
+            "rca dem {} --out {}",
+            args.gen_dir.display(),
+            args.out.display()
+        )
+    })?;
+    bar.finish_and_clear();
+    eprintln!(
+        "rca dem: {} steps, {} particles at the end; fed {:?} through the ports, {} prefilled; consumed {} reductant + {} ore ({:.4} + {:.4} kg); {} lost; {} frames; {:.1} s wall, {:.3e} particle-steps/s",
+        sum.steps,
+        sum.particles,
+        sum.fed,
+        sum.prefilled,
+        sum.consumed[0],
+        sum.consumed[1],
+        sum.consumed_mass[0],
+        sum.consumed_mass[1],
+        sum.lost,
+        sum.frames,
+        sum.wall_s,
+        sum.particle_steps_per_s
+    );
+    Ok(())
+}

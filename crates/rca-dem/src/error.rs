@@ -1,0 +1,32 @@
+//! Errors of a DEM run, each with the file or value it is about.
+
+use std::path::PathBuf;
+
+/// Why a run could not start or finish.
+#[derive(Debug, thiserror::Error)]
+pub enum DemError {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Underlying error.
+        source: std::io::Error,
+    },
+    /// The input directory is incomplete or inconsistent.
+    #[error("{0}")]
+    Input(String),
+    /// The material description is out of range.
+    #[error("materials: {0}")]
+    Material(#[from] crate::contact::MaterialError),
+    /// An option is out of range.
+    #[error("option {0}")]
+    Option(String),
+}
+
+impl DemError {
+    pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> DemError {
+        let path = path.into();
+        move |source| DemError::Io { path, source }
+    }
+}

@@ -1,0 +1,445 @@
+//! The furnace run: the schedule of `liggghts_inputs/furnace/in.furnace` on the Rust engine —
+//! optional prefill (batches of an insert/rate/region pour into the upper sector), choke
+//! feeding through the two feed-port regions every `feed_dt`, consumption every
+//! `consume_every` steps after the prefill, dumps and thermo rows every `dump_every` seconds.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use crate::consume::Consumer;
+use crate::engine::Engine;
+use crate::error::DemError;
+use crate::feed::{Region, insert, pack_count};
+use crate::output::{fmt_g, write_frame};
+use crate::rng::{Seq, Stream};
+use crate::setup::{Furnace, load};
+use crate::vec3::V3;
+
+/// Options of a run (the deck's `-var` overrides; times in s).
+#[derive(Clone, Debug)]
+pub struct DemConfig {
+    /// What `rca furnace --out GEN` wrote.
+    pub gen_dir: PathBuf,
+    /// Output directory (created).
+    pub out: PathBuf,
+    /// Simulated time `T_RUN`, s.
+    pub time: f64,
+    /// Interval between dumps and thermo rows `DUMP_DT`, s.
+    pub dump_every: f64,
+    /// Seed of consumption and insertion.
+    pub seed: u64,
+    /// Worker threads (`None`: rayon's default).
+    pub threads: Option<usize>,
+    /// Prefill duration `PREFILL`, s (0 = feed through the ports only).
+    pub prefill: f64,
+    /// Interval between prefill batches `PREFILL_DT`, s.
+    pub prefill_dt: f64,
+    /// Consumption start `T_CONSUME`, s (never before the prefill ends).
+    pub consume_start: f64,
+    /// Steps between consumption passes `CONSUME_N`.
+    pub consume_every: u64,
+    /// Interval between feed-port refills `FEED_DT`, s.
+    pub feed_dt: f64,
+    /// Height of the feed-port regions in maximum diameters `FEED_H`.
+    pub feed_h: f64,
+    /// Solid fraction the ports are topped up to (deck: 0.3).
+    pub feed_fraction: f64,
+    /// Rolling friction coefficient (CDT model) for every pair; `None` = off (as the deck).
+    pub rolling_friction: Option<f64>,
+    /// Write no dump files (timing runs).
+    pub no_dumps: bool,
+}
+
+impl DemConfig {
+    /// The deck's defaults for GEN and OUT.
+    pub fn new(gen_dir: impl Into<PathBuf>, out: impl Into<PathBuf>) -> Self {
+        DemConfig {
+            gen_dir: gen_dir.into(),
+            out: out.into(),
+            time: 20.0,
+            dump_every: 1.0,
+            seed: 15_485_941,
+            threads: None,
+            prefill: 2.0,
+            prefill_dt: 0.25,
+            consume_start: 0.0,
+            consume_every: 50,
+            feed_dt: 0.2,
+            feed_h: 4.0,
+            feed_fraction: 0.3,
+            rolling_friction: None,
+            no_dumps: false,
+        }
+    }
+}
+
+/// What a run did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    /// Steps run.
+    pub steps: u64,
+    /// Particles at the end.
+    pub particles: usize,
+    /// Particles inserted by the prefill.
+    pub prefilled: u64,
+    /// Particles inserted through each feed port.
+    pub fed: Vec<u64>,
+    /// Particles consumed: reductant, ore.
+    pub consumed: [u64; 2],
+    /// Mass consumed: reductant, ore, kg.
+    pub consumed_mass: [f64; 2],
+    /// Fed mass per material (prefill and ports), kg.
+    pub fed_mass: Vec<f64>,
+    /// Consumed mass per material, kg.
+    pub consumed_mass_by_material: Vec<f64>,
+    /// Particles lost (left the box or crossed a wall).
+    pub lost: u64,
+    /// Frames dumped.
+    pub frames: usize,
+    /// Neighbour list builds.
+    pub neighbour_builds: u64,
+    /// Wall-clock time of the stepping loop, s.
+    pub wall_s: f64,
+    /// Σ particles over steps / wall time.
+    pub particle_steps_per_s: f64,
+}
+
+/// Progress report: (step, total steps, particles).
+pub type Progress<'a> = &'a mut (dyn FnMut(u64, u64, usize) + Send);
+
+/// Runs the furnace case of `cfg.gen_dir` and writes dumps, `scene.toml`, `log.furnace` and
+/// `dem_log.csv` into `cfg.out`.
+pub fn run(cfg: &DemConfig) -> Result<Summary, DemError> {
+    run_with_progress(cfg, &mut |_, _, _| {})
+}
+
+/// [`run`] with a progress callback.
+pub fn run_with_progress(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = cfg.threads {
+        if n == 0 {
+            return Err(DemError::Option("--threads must be at least 1".into()));
+        }
+        b = b.num_threads(n);
+    }
+    let pool = b
+        .build()
+        .map_err(|e| DemError::Option(format!("thread pool: {e}")))?;
+    pool.install(|| run_inner(cfg, progress))
+}
+
+fn steps_of(what: &str, t: f64, dt: f64) -> Result<u64, DemError> {
+    if !(t.is_finite() && t >= 0.0) {
+        return Err(DemError::Option(format!(
+            "{what} must be a time >= 0 s, got {t}"
+        )));
+    }
+    Ok((t / dt).round() as u64)
+}
+
+struct Log {
+    thermo: String,
+    csv: String,
+}
+
+fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
+    let fur: Furnace = load(&cfg.gen_dir, cfg.rolling_friction)?;
+    let dt = fur.dt;
+    let n_run = steps_of("--time", cfg.time, dt)?;
+    let dump_every = steps_of("--dump-every", cfg.dump_every, dt)?.max(1);
+    let feed_every = steps_of("feed_dt", cfg.feed_dt, dt)?.max(1);
+    let n_prefill = steps_of("prefill", cfg.prefill, dt)?.min(n_run);
+    let prefill_every = steps_of("prefill_dt", cfg.prefill_dt, dt)?.max(1);
+    let n_start = steps_of("consume_start", cfg.consume_start, dt)?.max(n_prefill);
+    if cfg.consume_every == 0 {
+        return Err(DemError::Option("consume_every must be at least 1".into()));
+    }
+    if !(cfg.feed_fraction > 0.0 && cfg.feed_fraction < 0.74) {
+        return Err(DemError::Option(format!(
+            "feed fraction {} not in (0, 0.74)",
+            cfg.feed_fraction
+        )));
+    }
+    std::fs::create_dir_all(&cfg.out).map_err(DemError::io(&cfg.out))?;
+    let scene_copy = cfg.out.join("scene.toml");
+    std::fs::copy(&fur.scene_path, &scene_copy).map_err(DemError::io(&scene_copy))?;
+
+    let case = &fur.case;
+    let rmax = fur.rmax;
+    let mut e = Engine::new(
+        fur.table.clone(),
+        fur.walls.clone(),
+        fur.wall_type,
+        [0.0, 0.0, -9.81],
+        dt,
+        0.6 * rmax,
+    );
+
+    // Regions of the deck.
+    let clear = 2.0 * rmax;
+    let burden = case.model(case.burden_height);
+    let rf = case.model(case.furnace_radius);
+    let re = case.model(case.electrode_radius);
+    let port_r = case.model(case.feed_port_radius);
+    let feed_lo = burden - cfg.feed_h * 2.0 * rmax;
+    let ports: Vec<Region> = case
+        .feed_ports()
+        .iter()
+        .map(|p| Region::Cylinder {
+            axis: *p,
+            radius: port_r,
+            zlo: feed_lo,
+            zhi: burden,
+        })
+        .collect();
+    let a60 = std::f64::consts::PI / 3.0;
+    let ymax = rf * a60.sin();
+    let pf_lo = 0.4 * burden;
+    let prefill = Region::Sector {
+        rv: rf - clear,
+        y_min: clear,
+        n60: [a60.sin(), -a60.cos()],
+        el_axis: [fur.tip.0[0], fur.tip.0[1]],
+        el_cz: fur.tip.0[2],
+        el_r: re + clear,
+        z: [pf_lo.max(clear), burden],
+        bbox: [[0.0, 0.0, pf_lo], [rf, ymax, burden]],
+    };
+    let n_fill = rca_furnace::fill_count(case, 0.5, 0.58) as u64;
+    let n_batches = if n_prefill > 0 {
+        n_prefill.div_ceil(prefill_every)
+    } else {
+        0
+    };
+
+    let consumer = Consumer {
+        law: fur.law,
+        tips: vec![fur.tip],
+        reductant: fur.reductant_types.clone(),
+        ore: fur.ore_types.clone(),
+        every: cfg.consume_every,
+        seed: cfg.seed,
+    };
+    let nmat = case.materials.len();
+    let mat_of_type = |t: u32| case.materials.iter().position(|m| m.atom_type == t);
+
+    let mut sum = Summary {
+        fed: vec![0; ports.len()],
+        fed_mass: vec![0.0; nmat],
+        consumed_mass_by_material: vec![0.0; nmat],
+        ..Summary::default()
+    };
+    let mut next_id: u32 = 1;
+    let mut batches_done = 0u64;
+    let mut log = Log {
+        thermo: String::new(),
+        csv: String::new(),
+    };
+    let _ = writeln!(
+        log.csv,
+        "step,time_s,particles,kinetic_energy_J,{},{},lost",
+        case.materials
+            .iter()
+            .map(|m| format!("fed_mass_{}_kg", m.name))
+            .collect::<Vec<_>>()
+            .join(","),
+        case.materials
+            .iter()
+            .map(|m| format!("consumed_mass_{}_kg", m.name))
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    let _ = writeln!(
+        log.thermo,
+        "rca dem (Rust DEM reference mode): {} at scale 1/{}, dt {} s, seed {}, threads {}\n\
+         thermo columns as in.furnace: step time atoms ke zmax fed1 fed2 [eaten_c eaten_m mass_c mass_m]",
+        case.name,
+        case.scale,
+        dt,
+        cfg.seed,
+        rayon::current_num_threads()
+    );
+    let log_path = cfg.out.join("log.furnace");
+    let csv_path = cfg.out.join("dem_log.csv");
+
+    let thermo = |e: &Engine, s: &Summary, consuming: bool, log: &mut Log| {
+        let zmax = e.p.x.iter().map(|x| x[2]).fold(-1e20, f64::max);
+        let t = e.step as f64 * dt;
+        let _ = write!(
+            log.thermo,
+            "{:>8} {:>14} {:>8} {:>14} {:>14}",
+            e.step,
+            fmt_g(t, 8),
+            e.p.len(),
+            fmt_g(e.kinetic_energy(), 8),
+            fmt_g(zmax, 8)
+        );
+        for f in &s.fed {
+            let _ = write!(log.thermo, " {f:>14}");
+        }
+        if consuming {
+            let _ = write!(
+                log.thermo,
+                " {:>14} {:>14} {:>14} {:>14}",
+                s.consumed[0],
+                s.consumed[1],
+                fmt_g(s.consumed_mass[0], 8),
+                fmt_g(s.consumed_mass[1], 8)
+            );
+        }
+        log.thermo.push_str(" \n");
+        let _ = writeln!(
+            log.csv,
+            "{},{},{},{},{},{},{}",
+            e.step,
+            t,
+            e.p.len(),
+            e.kinetic_energy(),
+            s.fed_mass
+                .iter()
+                .map(|m| m.to_string())
+                .collect::<Vec<_>>()
+                .join(","),
+            s.consumed_mass_by_material
+                .iter()
+                .map(|m| m.to_string())
+                .collect::<Vec<_>>()
+                .join(","),
+            s.lost
+        );
+    };
+    let flush = |log: &Log| -> Result<(), DemError> {
+        std::fs::write(&log_path, &log.thermo).map_err(DemError::io(&log_path))?;
+        std::fs::write(&csv_path, &log.csv).map_err(DemError::io(&csv_path))
+    };
+    let head7 = "    Step           Time    Atoms         KinEng         c_zmax       feed1[1]       feed2[1] \n";
+    let head11 = "    Step           Time    Atoms         KinEng         c_zmax       feed1[1]       feed2[1]     consume[1]     consume[2]     consume[3]     consume[4] \n";
+
+    // Step 0: set-up forces, first thermo row and dump (LIGGGHTS writes both at setup).
+    e.setup();
+    log.thermo
+        .push_str(if n_start == 0 { head11 } else { head7 });
+    thermo(&e, &sum, n_start == 0, &mut log);
+    if !cfg.no_dumps {
+        write_frame(&cfg.out, &e, fur.box_lo, fur.box_hi)?;
+        sum.frames += 1;
+    }
+    let t0 = Instant::now();
+    let mut particle_steps = 0u64;
+    let (lo, hi) = (fur.box_lo, fur.box_hi);
+    for _ in 0..n_run {
+        e.begin_step();
+        let step = e.step;
+        // pre_exchange: prefill, feed, consumption, lost particles.
+        if step < n_prefill.max(1)
+            && batches_done < n_batches
+            && (step - 1).is_multiple_of(prefill_every)
+        {
+            let target = (n_fill * (batches_done + 1)).div_ceil(n_batches.max(1));
+            let want = target.saturating_sub(n_fill * batches_done / n_batches.max(1)) as usize;
+            let mut rng = Seq::new(cfg.seed, Stream::Prefill, step);
+            let got = insert(
+                &mut e,
+                &prefill,
+                want,
+                &fur.templates,
+                [0.0, 0.0, -0.5],
+                &mut next_id,
+                &mut rng,
+            );
+            for k in &got {
+                sum.fed_mass[fur.templates[*k].material] += fur.templates[*k].mass;
+            }
+            sum.prefilled += got.len() as u64;
+            batches_done += 1;
+        }
+        if (step - 1).is_multiple_of(feed_every) {
+            for (k, port) in ports.iter().enumerate() {
+                let mut rng = Seq::new(cfg.seed, Stream::Feed, step * 16 + k as u64);
+                let n = pack_count(&e, port, cfg.feed_fraction, &fur.templates, rng.next_f64());
+                let got = insert(
+                    &mut e,
+                    port,
+                    n,
+                    &fur.templates,
+                    [0.0; 3],
+                    &mut next_id,
+                    &mut rng,
+                );
+                for t in &got {
+                    sum.fed_mass[fur.templates[*t].material] += fur.templates[*t].mass;
+                }
+                sum.fed[k] += got.len() as u64;
+            }
+        }
+        if step > n_start && step.is_multiple_of(cfg.consume_every) {
+            let kill = consumer.pass(step, &e.p, dt);
+            for i in (0..kill.len()).filter(|&i| kill[i]) {
+                let t = e.p.typ[i];
+                let k = usize::from(!fur.reductant_types.contains(&t));
+                sum.consumed[k] += 1;
+                sum.consumed_mass[k] += e.p.mass[i];
+                if let Some(m) = mat_of_type(t) {
+                    sum.consumed_mass_by_material[m] += e.p.mass[i];
+                }
+            }
+            e.remove(&kill);
+        }
+        if step.is_multiple_of(cfg.consume_every) {
+            // LIGGGHTS loses atoms that leave a fixed box; also drop any that crossed a wall.
+            let lost: Vec<bool> = (0..e.p.len())
+                .map(|i| {
+                    let x: V3 = e.p.x[i];
+                    !(0..3).all(|k| x[k] >= lo[k] && x[k] <= hi[k])
+                        || e.walls.iter().any(|w| {
+                            matches!(w.shape, crate::walls::Shape::Analytic(_))
+                                && w.signed_distance(x) <= 0.0
+                        })
+                })
+                .collect();
+            sum.lost += lost.iter().filter(|&&l| l).count() as u64;
+            e.remove(&lost);
+        }
+        e.end_step();
+        particle_steps += e.p.len() as u64;
+        if step == n_start && n_start > 0 {
+            // The deck's second `run`: the last row of the first, a new thermo header, the
+            // first row of the consuming phase.
+            thermo(&e, &sum, false, &mut log);
+            log.thermo.push_str(head11);
+            thermo(&e, &sum, true, &mut log);
+        } else if step.is_multiple_of(dump_every) || step == n_run || step == n_prefill {
+            thermo(&e, &sum, step >= n_start, &mut log);
+        }
+        if step.is_multiple_of(dump_every) && !cfg.no_dumps {
+            write_frame(&cfg.out, &e, lo, hi)?;
+            sum.frames += 1;
+            flush(&log)?;
+        }
+        if step.is_multiple_of(500) || step == n_run {
+            progress(step, n_run, e.p.len());
+        }
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    flush(&log)?;
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&log_path)
+        .map_err(DemError::io(&log_path))?;
+    let _ = writeln!(
+        f,
+        "Loop time of {wall} on {} threads for {n_run} steps with {} atoms ({:.3e} particle-steps/s, {} neighbour builds)",
+        rayon::current_num_threads(),
+        e.p.len(),
+        particle_steps as f64 / wall.max(1e-9),
+        e.n_builds
+    );
+    sum.steps = n_run;
+    sum.particles = e.p.len();
+    sum.neighbour_builds = e.n_builds;
+    sum.wall_s = wall;
+    sum.particle_steps_per_s = particle_steps as f64 / wall.max(1e-9);
+    Ok(sum)
+}
