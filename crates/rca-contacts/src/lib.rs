@@ -4,8 +4,6 @@
 //! row indices to consider; knows nothing of files, materials or conductances. Pair search is
 //! O(n) with a cell list whose cell is the largest diameter in the subset.
 
-use std::collections::HashMap;
-
 use rca_scene::Geometry;
 
 /// Two touching particles (row indices, `i < j`) and their overlap in m.
@@ -30,6 +28,11 @@ pub struct SurfaceContact {
 
 /// All touching pairs among `subset` (row indices into `pos` and `radius`), sorted by
 /// `(i, j)`. Pairs at exactly zero overlap are not contacts.
+///
+/// Cell list with cells of the largest diameter: particles are counting-sorted by cell (a
+/// dense grid when the bed fills its bounding box, the occupied cells only otherwise), and
+/// each cell is checked against itself and its 13 forward neighbours, so each pair is
+/// examined once.
 pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairContact> {
     if subset.len() < 2 {
         return Vec::new();
@@ -39,50 +42,115 @@ pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairC
         .map(|&k| radius[k as usize])
         .fold(0.0f64, f64::max);
     let cell = 2.0 * r_max;
-    let mut lo = [f64::INFINITY; 3];
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for &k in subset {
         for d in 0..3 {
             lo[d] = lo[d].min(pos[k as usize][d]);
+            hi[d] = hi[d].max(pos[k as usize][d]);
         }
     }
-    let key =
-        |p: &[f64; 3]| -> [i64; 3] { [0, 1, 2].map(|d| ((p[d] - lo[d]) / cell).floor() as i64) };
-    let mut cells: HashMap<[i64; 3], Vec<u32>> = HashMap::with_capacity(subset.len());
-    for &k in subset {
-        cells.entry(key(&pos[k as usize])).or_default().push(k);
+    let dims: [u64; 3] = [0, 1, 2].map(|d| ((hi[d] - lo[d]) / cell).floor() as u64 + 1);
+    let n_cells = dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]);
+    let cell_of = |p: &[f64; 3]| -> [u64; 3] {
+        [0, 1, 2].map(|d| (((p[d] - lo[d]) / cell).floor() as u64).min(dims[d] - 1))
+    };
+    let linear = |c: [u64; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+    // Particles sorted by cell, with their cell's linear index.
+    let mut keyed: Vec<(u64, u32)> = subset
+        .iter()
+        .map(|&k| (linear(cell_of(&pos[k as usize])), k))
+        .collect();
+    keyed.sort_unstable();
+    // Occupied cells: (linear index, start, end) into `keyed`.
+    let mut occupied: Vec<(u64, u32, u32)> = Vec::new();
+    let mut start = 0;
+    for k in 1..=keyed.len() {
+        if k == keyed.len() || keyed[k].0 != keyed[start].0 {
+            occupied.push((keyed[start].0, start as u32, k as u32));
+            start = k;
+        }
     }
-    let mut out = Vec::new();
-    for &a in subset {
-        let pa = pos[a as usize];
-        let ra = radius[a as usize];
-        let c = key(&pa);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    let Some(members) = cells.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
-                        continue;
-                    };
-                    for &b in members {
-                        if b <= a {
-                            continue;
-                        }
-                        let pb = pos[b as usize];
-                        let d2 = (pa[0] - pb[0]).powi(2)
-                            + (pa[1] - pb[1]).powi(2)
-                            + (pa[2] - pb[2]).powi(2);
-                        let sum = ra + radius[b as usize];
-                        if d2 < sum * sum {
-                            let delta = sum - d2.sqrt();
-                            if delta > 0.0 {
-                                out.push(PairContact { i: a, j: b, delta });
-                            }
-                        }
-                    }
+    // Cell lookup: a dense table when the grid is not much larger than the bed, binary
+    // search over the occupied cells otherwise.
+    let dense: Option<Vec<u32>> = (n_cells <= 8 * subset.len() as u64 + 4096).then(|| {
+        let mut t = vec![u32::MAX; n_cells as usize];
+        for (slot, &(c, _, _)) in occupied.iter().enumerate() {
+            t[c as usize] = slot as u32;
+        }
+        t
+    });
+    let find = |c: u64| -> Option<usize> {
+        match &dense {
+            Some(t) => {
+                let s = t[c as usize];
+                (s != u32::MAX).then_some(s as usize)
+            }
+            None => occupied.binary_search_by_key(&c, |o| o.0).ok(),
+        }
+    };
+    let sorted_pos: Vec<[f64; 3]> = keyed.iter().map(|&(_, k)| pos[k as usize]).collect();
+    let sorted_r: Vec<f64> = keyed.iter().map(|&(_, k)| radius[k as usize]).collect();
+    // The 13 forward neighbours of a cell (half of the 26), plus the cell itself.
+    let mut offsets: Vec<[i64; 3]> = Vec::with_capacity(13);
+    for dz in -1i64..=1 {
+        for dy in -1i64..=1 {
+            for dx in -1i64..=1 {
+                if (dz, dy, dx) > (0, 0, 0) {
+                    offsets.push([dx, dy, dz]);
                 }
             }
         }
     }
-    out.sort_by_key(|c| (c.i, c.j));
+    let mut out = Vec::new();
+    let test = |a: usize, b: usize, out: &mut Vec<PairContact>| {
+        let (pa, pb) = (sorted_pos[a], sorted_pos[b]);
+        let d2 = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2);
+        let sum = sorted_r[a] + sorted_r[b];
+        if d2 < sum * sum {
+            let delta = sum - d2.sqrt();
+            if delta > 0.0 {
+                let (i, j) = (keyed[a].1, keyed[b].1);
+                out.push(PairContact {
+                    i: i.min(j),
+                    j: i.max(j),
+                    delta,
+                });
+            }
+        }
+    };
+    for &(c, s0, e0) in &occupied {
+        let (s0, e0) = (s0 as usize, e0 as usize);
+        for a in s0..e0 {
+            for b in a + 1..e0 {
+                test(a, b, &mut out);
+            }
+        }
+        let cx = c % dims[0];
+        let cy = (c / dims[0]) % dims[1];
+        let cz = c / (dims[0] * dims[1]);
+        for o in &offsets {
+            let (x, y, z) = (cx as i64 + o[0], cy as i64 + o[1], cz as i64 + o[2]);
+            if x < 0
+                || y < 0
+                || z < 0
+                || x >= dims[0] as i64
+                || y >= dims[1] as i64
+                || z >= dims[2] as i64
+            {
+                continue;
+            }
+            let Some(slot) = find(linear([x as u64, y as u64, z as u64])) else {
+                continue;
+            };
+            let (s1, e1) = (occupied[slot].1 as usize, occupied[slot].2 as usize);
+            for a in s0..e0 {
+                for b in s1..e1 {
+                    test(a, b, &mut out);
+                }
+            }
+        }
+    }
+    out.sort_unstable_by_key(|c| (c.i, c.j));
     out
 }
 

@@ -6,20 +6,47 @@
 
 use rca_solver::compensated::Dd;
 
-/// Neighbour lists `(neighbour, edge index)` of an edge list over `n` nodes.
-fn adjacency(n: usize, edges: &[(usize, usize, f64)]) -> Vec<Vec<(usize, usize)>> {
-    let mut adj = vec![Vec::new(); n];
-    for (k, &(a, b, _)) in edges.iter().enumerate() {
-        adj[a].push((b, k));
-        adj[b].push((a, k));
+/// Neighbour lists `(neighbour, edge index)` of an edge list over `n` nodes, in compressed
+/// form: node `v`'s neighbours are `list[start[v]..start[v + 1]]`.
+struct Adjacency {
+    start: Vec<usize>,
+    list: Vec<(usize, usize)>,
+}
+
+impl Adjacency {
+    fn new(n: usize, edges: &[(usize, usize, f64)]) -> Self {
+        let mut start = vec![0usize; n + 1];
+        for &(a, b, _) in edges {
+            start[a + 1] += 1;
+            start[b + 1] += 1;
+        }
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut list = vec![(0, 0); start[n]];
+        for (k, &(a, b, _)) in edges.iter().enumerate() {
+            list[fill[a]] = (b, k);
+            fill[a] += 1;
+            list[fill[b]] = (a, k);
+            fill[b] += 1;
+        }
+        Adjacency { start, list }
     }
-    adj
+
+    fn of(&self, v: usize) -> &[(usize, usize)] {
+        &self.list[self.start[v]..self.start[v + 1]]
+    }
+
+    fn degree(&self, v: usize) -> usize {
+        self.start[v + 1] - self.start[v]
+    }
 }
 
 /// Repeatedly drops free nodes with at most one neighbour; returns how many.
 pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize, f64)], alive: &mut [bool]) -> usize {
-    let adj = adjacency(n, edges);
-    let mut degree: Vec<usize> = adj.iter().map(Vec::len).collect();
+    let adj = Adjacency::new(n, edges);
+    let mut degree: Vec<usize> = (0..n).map(|v| adj.degree(v)).collect();
     let mut stack: Vec<usize> = (2..n).filter(|&v| alive[v] && degree[v] <= 1).collect();
     let mut dropped = 0;
     while let Some(v) = stack.pop() {
@@ -28,7 +55,7 @@ pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize, f64)], alive: &mu
         }
         alive[v] = false;
         dropped += 1;
-        for &(w, _) in &adj[v] {
+        for &(w, _) in adj.of(v) {
             if w >= 2 && alive[w] {
                 degree[w] -= 1;
                 if degree[w] <= 1 {
@@ -49,20 +76,20 @@ pub(crate) fn eliminate_series(
     edges: &[(usize, usize, f64)],
     alive: &mut [bool],
 ) -> (Vec<(usize, usize, f64)>, usize) {
-    let adj = adjacency(n, edges);
-    let is_link = |v: usize| v >= 2 && adj[v].len() == 2;
+    let adj = Adjacency::new(n, edges);
+    let is_link = |v: usize| v >= 2 && adj.degree(v) == 2;
     let mut used = vec![false; edges.len()];
     let mut out: Vec<(usize, usize, f64)> = Vec::with_capacity(edges.len());
     let mut eliminated = 0;
     for start in 2..n {
-        if !alive[start] || !is_link(start) || adj[start].iter().any(|&(_, e)| used[e]) {
+        if !alive[start] || !is_link(start) || adj.of(start).iter().any(|&(_, e)| used[e]) {
             continue;
         }
         // Walk both ways from `start` to the chain's ends.
         let mut resistance = Dd::default();
         let mut ends = [0usize; 2];
         let mut interior = vec![start];
-        for (side, &(first, first_edge)) in adj[start].iter().enumerate() {
+        for (side, &(first, first_edge)) in adj.of(start).iter().enumerate() {
             let (mut cur, mut e) = (first, first_edge);
             loop {
                 used[e] = true;
@@ -71,10 +98,8 @@ pub(crate) fn eliminate_series(
                     break;
                 }
                 interior.push(cur);
-                let &(next, ne) = adj[cur]
-                    .iter()
-                    .find(|&&(_, k)| k != e)
-                    .unwrap_or(&adj[cur][0]);
+                let links = adj.of(cur);
+                let &(next, ne) = links.iter().find(|&&(_, k)| k != e).unwrap_or(&links[0]);
                 cur = next;
                 e = ne;
             }
