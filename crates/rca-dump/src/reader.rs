@@ -99,14 +99,15 @@ impl FrameReader {
             self.buf.drain(..self.start);
             self.start = 0;
         }
-        let old = self.buf.len();
-        self.buf.resize(old + BLOCK, 0);
-        let n =
-            read_full(&mut self.inner, &mut self.buf[old..]).map_err(|source| DumpError::Io {
+        // `read_to_end` on a bounded reader fills spare capacity without zeroing it first.
+        self.buf.reserve(BLOCK);
+        let n = (&mut self.inner)
+            .take(BLOCK as u64)
+            .read_to_end(&mut self.buf)
+            .map_err(|source| DumpError::Io {
                 path: self.path.to_path_buf(),
                 source,
             })?;
-        self.buf.truncate(old + n);
         if n == 0 {
             self.eof = true;
         }
@@ -173,8 +174,15 @@ impl FrameReader {
             self.fill()?;
         };
         let len = end.unwrap_or(self.buf.len() - self.start);
-        let bytes = self.buf[self.start..self.start + len].to_vec();
-        self.start += len;
+        let whole = self.start == 0 && len == self.buf.len();
+        // The last frame of a buffer that starts with it is moved out, not copied (the usual
+        // case of one file per frame).
+        let bytes = if whole {
+            std::mem::take(&mut self.buf)
+        } else {
+            self.buf[self.start..self.start + len].to_vec()
+        };
+        self.start = if whole { 0 } else { self.start + len };
         let first_line = self.line;
         self.line += memchr::memchr_iter(b'\n', &bytes).count();
         let timestep = quick_timestep(&bytes).ok_or_else(|| {

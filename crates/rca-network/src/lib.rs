@@ -153,22 +153,37 @@ impl ContactNetwork {
         }
 
         let root = uf.find(CATHODE);
-        let mut alive: Vec<bool> = (0..n + 2)
+        let alive: Vec<bool> = (0..n + 2)
             .map(|v| v >= 2 && merged[v] == v && uf.find(v) == root)
             .collect();
         let n_component = alive.iter().filter(|&&a| a).count();
 
         // Dangling trees and series chains, until neither changes anything: eliminating a
         // chain that closes on itself can leave a new dangling tree behind.
+        // From here on only the component's nodes are numbered (terminals stay 0 and 1), so
+        // the work is proportional to the network, not to the particles of the frame.
+        let mut compact = vec![usize::MAX; n + 2];
+        let mut original = vec![CATHODE, ANODE];
+        compact[CATHODE] = CATHODE;
+        compact[ANODE] = ANODE;
+        for v in 2..n + 2 {
+            if alive[v] {
+                compact[v] = original.len();
+                original.push(v);
+            }
+        }
+        let m = original.len();
         let mut edges: Vec<(usize, usize, f64)> = edges
             .into_iter()
             .filter(|&(a, b, _)| (a < 2 || alive[a]) && (b < 2 || alive[b]))
+            .map(|(a, b, g)| (compact[a], compact[b], g))
             .collect();
+        let mut alive = vec![true; m];
         let (mut n_dangling, mut n_series) = (0, 0);
         loop {
-            let dropped = prune_dangling(n + 2, &edges, &mut alive);
+            let dropped = prune_dangling(m, &edges, &mut alive);
             edges.retain(|&(a, b, _)| (a < 2 || alive[a]) && (b < 2 || alive[b]));
-            let (reduced, eliminated) = eliminate_series(n + 2, &edges, &mut alive);
+            let (reduced, eliminated) = eliminate_series(m, &edges, &mut alive);
             edges = reduced;
             n_dangling += dropped;
             n_series += eliminated;
@@ -177,12 +192,12 @@ impl ContactNetwork {
             }
         }
 
-        let mut index = vec![u32::MAX; n + 2];
+        let mut index = vec![u32::MAX; m];
         let mut nodes = Vec::new();
-        for v in 2..n + 2 {
+        for v in 2..m {
             if alive[v] {
                 index[v] = nodes.len() as u32;
-                nodes.push((v - 2) as u32);
+                nodes.push((original[v] - 2) as u32);
             }
         }
         let mut b: GroundedNetworkBuilder = GroundedNetwork::builder(nodes.len());
