@@ -24,6 +24,9 @@ pub struct RunOptions {
     pub timings: bool,
     /// Frames in flight at once (memory is bounded by this many frames).
     pub batch: usize,
+    /// `Some((rank, ranks))`: process only frames whose index (0-based, in timestep order)
+    /// is `rank` modulo `ranks` — the frames of one MPI rank. `None`: every frame.
+    pub partition: Option<(usize, usize)>,
     /// Solver options (method, tolerance).
     pub solve: rca_solver::SolveOptions,
 }
@@ -157,6 +160,7 @@ pub fn run(
     out.flush().map_err(ProcessError::Output)?;
 
     let mut summary = RunSummary::default();
+    let mut frame_index = 0usize;
     let batch_size = opts.batch.max(1);
     loop {
         let mut batch: Vec<(FrameInput, bool)> = Vec::with_capacity(batch_size);
@@ -192,14 +196,24 @@ pub fn run(
                     pending = Some(e);
                     break;
                 }
-                Ok((Ok(p), Ok(w))) => batch.push((
-                    FrameInput {
-                        atoms: raw,
-                        pairs: p,
-                        walls: w,
-                    },
-                    is_last,
-                )),
+                Ok((Ok(p), Ok(w))) => {
+                    frame_index += 1;
+                    // With a partition, this process handles every `ranks`-th frame only
+                    // (the others were read to keep the dumps in step, never parsed).
+                    let mine = opts
+                        .partition
+                        .is_none_or(|(rank, ranks)| (frame_index - 1) % ranks == rank);
+                    if mine {
+                        batch.push((
+                            FrameInput {
+                                atoms: raw,
+                                pairs: p,
+                                walls: w,
+                            },
+                            is_last,
+                        ));
+                    }
+                }
                 Ok((Err(missing), _)) | Ok((_, Err(missing))) => {
                     if is_last {
                         on_event(RunEvent::Warning(format!(

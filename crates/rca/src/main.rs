@@ -1,6 +1,9 @@
 //! `rca`: the command-line front end. A thin layer: arguments → validated options → library
 //! calls; errors print their chain and exit 2, a closed stdout pipe exits 0.
 
+#[cfg(feature = "mpi")]
+mod mpi_run;
+
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -153,7 +156,14 @@ fn process(args: ProcessArgs) -> Result<()> {
         max_factor_bytes: (args.max_factor_gib * (1u64 << 30) as f64) as usize,
         ..Default::default()
     };
+    #[cfg(feature = "mpi")]
+    let mpi_world = mpi_run::World::init();
+    #[cfg(feature = "mpi")]
+    let partition = mpi_world.as_ref().map(|w| (w.rank, w.size));
+    #[cfg(not(feature = "mpi"))]
+    let partition = None;
     let opts = RunOptions {
+        partition,
         solve,
         cathode: args.cathode.clone(),
         anode: args.anode.clone(),
@@ -187,6 +197,26 @@ fn process(args: ProcessArgs) -> Result<()> {
             }
         }
     };
+    #[cfg(feature = "mpi")]
+    if let Some(world) = &mpi_world {
+        // Each rank keeps its rows in memory; rank 0 merges and writes them.
+        let mut mine = Vec::new();
+        let result = pool.install(|| run(&scene, &inputs, &opts, &mut mine, &on_event));
+        if let Some((csv, all_ok)) = world.gather_rows(mine, result.is_ok())? {
+            match &args.output {
+                Some(path) => std::fs::write(path, &csv)
+                    .with_context(|| format!("writing {}", path.display()))?,
+                None => std::io::stdout()
+                    .write_all(&csv)
+                    .context("writing the CSV")?,
+            }
+            if !all_ok && result.is_ok() {
+                anyhow::bail!("another MPI rank failed (its error is printed above)");
+            }
+        }
+        result?;
+        return Ok(());
+    }
     let summary = match &args.output {
         Some(path) => {
             let file = std::fs::File::create(path)
