@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::PathBuf;
 
+use crate::rng::Rng;
 use anyhow::{Context, Result};
 use clap::Args;
 
@@ -37,17 +38,6 @@ pub struct FramesArgs {
 }
 
 /// SplitMix64: small, fast and reproducible everywhere.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// Mean particle radius, m (20 mm particles as in the first paper).
 const R: f64 = 0.01;

@@ -7,6 +7,7 @@
 //!   sizes and conductance spreads (the table of docs/accuracy.md).
 
 mod frames;
+mod rng;
 mod solver;
 
 use anyhow::Result;

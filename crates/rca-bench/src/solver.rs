@@ -8,6 +8,7 @@
 
 use std::time::Instant;
 
+use crate::rng::Rng;
 use anyhow::Result;
 use clap::Args;
 use rca_solver::{GroundedNetwork, Method, SolveOptions, Terminal};
@@ -28,18 +29,6 @@ pub struct SolverArgs {
     /// Seed.
     #[arg(long, default_value_t = 7)]
     seed: u64,
-}
-
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
 }
 
 fn network(n: usize, spread: f64, seed: u64) -> GroundedNetwork {
