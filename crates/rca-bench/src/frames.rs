@@ -37,8 +37,6 @@ pub struct FramesArgs {
     out: PathBuf,
 }
 
-/// SplitMix64: small, fast and reproducible everywhere.
-
 /// Mean particle radius, m (20 mm particles as in the first paper).
 const R: f64 = 0.01;
 
