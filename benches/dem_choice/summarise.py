@@ -225,6 +225,9 @@ def main():
         d = os.path.join(bench, "runs", "soften_" + n)
         if os.path.isdir(d):
             soft[n] = run_info(d)
+    allruns = [r for rs in real.values() for r in rs] + list(soft.values())
+    print("All %d LIGGGHTS runs of this study: %.0f s wall, %.0f s CPU in total.\n" % (
+        len(allruns), sum(r["wall"] for r in allruns), sum(r["cpu"] for r in allruns)))
     if soft:
         last = sorted(glob.glob(os.path.join(bench, "runs", "E3.2e8", "atoms_*.liggghts")),
                       key=lambda q: int(re.findall(r"(\d+)", os.path.basename(q))[-1]))[-1]
@@ -305,8 +308,8 @@ def section_realisations(real):
           "SAME packing (noise-free per realisation): the part of the softening the correction "
           "removes.\n")
     print("| case | E_sim (Pa) | dt (s) | atoms | R corr per realisation (mΩ) | R corr mean ± SE (mΩ) | SD/mean "
-          "| R nocorr mean ± SE (mΩ) | R walls mean ± SE (mΩ) | overlap bias, mean (min…max) | n_network mean | n_cathode mean |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| R nocorr mean ± SE (mΩ) | R walls mean ± SE (mΩ) | overlap bias, mean (min…max) | n_network mean | n_cathode mean | pair rows mean | bed top mean (mm) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for n, rs in real.items():
         c = [r["corr"] for r in rs]
         u = [r["nocorr"] for r in rs]
@@ -318,10 +321,11 @@ def section_realisations(real):
         atoms = sorted({int(r["corr_rows"][0]["n_particles"]) for r in rs})
         nn = statistics.fmean(int(r["corr_rows"][0]["n_network"]) for r in rs)
         nc = statistics.fmean(int(r["corr_rows"][0]["n_cathode"]) for r in rs)
-        print("| %s | %g | %g | %s | %s | %.1f ± %.1f | %.0f %% | %.1f ± %.1f | %.1f ± %.1f | %+.1f %% (%+.1f…%+.1f) | %.0f | %.1f |" % (
+        print("| %s | %g | %g | %s | %s | %.1f ± %.1f | %.0f %% | %.1f ± %.1f | %.1f ± %.1f | %+.1f %% (%+.1f…%+.1f) | %.0f | %.1f | %.0f | %.1f |" % (
             n, rs[0]["e"], rs[0]["dt"], "/".join(map(str, atoms)), " ".join("%.1f" % (1e3 * x) for x in c),
             1e3 * mc, 1e3 * sec, 100 * sdc / mc, 1e3 * mu, 1e3 * seu, 1e3 * mw, 1e3 * sew,
-            100 * statistics.fmean(bias), 100 * min(bias), 100 * max(bias), nn, nc))
+            100 * statistics.fmean(bias), 100 * min(bias), 100 * max(bias), nn, nc,
+            statistics.fmean(r["npairs"] for r in rs), 1e3 * statistics.fmean(r["top"] for r in rs)))
     print()
     print("Trend over the 64x softening from all 16 pours (OLS of ln R on log64(E_sim/5e6)); "
           "`change` = R(5e6)/R(3.2e8) − 1 from the fit, ± its standard error; pooled SD/mean = "
