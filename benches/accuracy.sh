@@ -36,3 +36,7 @@ python3 "$root/benches/window.py" "$dense/base.csv" --from 8 | tee "$out/window.
 
 echo "## DEM choices (LIGGGHTS runs) and %g positions"
 "$root/benches/dem_choice/run.sh"
+
+echo "## Plots (from docs/accuracy.md and benches/dem_choice/tables.md; paste the new tables first)"
+python3 -c "import matplotlib" 2>/dev/null || python3 -m pip install -q matplotlib
+python3 "$root/benches/plots.py" "$root"
