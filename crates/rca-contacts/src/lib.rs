@@ -29,7 +29,7 @@ pub struct SurfaceContact {
 /// All touching pairs among `subset` (row indices into `pos` and `radius`), sorted by
 /// `(i, j)`. Pairs at exactly zero overlap are not contacts.
 ///
-/// Cell list with cells of the largest diameter: particles are counting-sorted by cell (a
+/// Cell list with cells of the largest diameter: particles are sorted by cell (a
 /// dense grid when the bed fills its bounding box, the occupied cells only otherwise), and
 /// each cell is checked against itself and its 13 forward neighbours, so each pair is
 /// examined once.

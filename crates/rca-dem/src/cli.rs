@@ -1,6 +1,5 @@
 //! The `rca dem` command: `rca dem GEN --out DIR [--time S] [--dump-every S] [--seed N]
-//! [--threads N] [--quiet]`. Wire it into the `rca` binary with a `Dem(rca_dem::cli::DemArgs)`
-//! subcommand and `Command::Dem(a) => rca_dem::cli::main(a)`.
+//! [--threads N] [--quiet]`, wired into the `rca` binary as its `dem` subcommand.
 
 use std::path::PathBuf;
 

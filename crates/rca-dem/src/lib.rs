@@ -4,8 +4,8 @@
 //! `gran model hertz tangential history`, see [`contact`]), walls, feed and consumption, and
 //! writes LIGGGHTS-format dumps that `rca process` reads unchanged. See `docs/dem.md`.
 //!
-//! Determinism contract: for a given input, options and seed the output files are
-//! byte-identical for any thread count (no float reduction depends on scheduling; random
+//! Determinism contract: for a given input, options and seed the dumps and `dem_log.csv` are
+//! byte-identical for any thread count (the log's thread-count and timing lines differ) (no float reduction depends on scheduling; random
 //! numbers are hashes of (seed, step, id)).
 
 pub mod cells;

@@ -337,8 +337,11 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
             && batches_done < n_batches
             && (step - 1).is_multiple_of(prefill_every)
         {
+            // Cumulative targets with the same rounding on both sides, so the batches add up
+            // to exactly n_fill (as LIGGGHTS' insert/rate/region does).
+            let done = (n_fill * batches_done).div_ceil(n_batches.max(1));
             let target = (n_fill * (batches_done + 1)).div_ceil(n_batches.max(1));
-            let want = target.saturating_sub(n_fill * batches_done / n_batches.max(1)) as usize;
+            let want = target.saturating_sub(done) as usize;
             let mut rng = Seq::new(cfg.seed, Stream::Prefill, step);
             let got = insert(
                 &mut e,

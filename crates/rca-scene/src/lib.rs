@@ -4,7 +4,7 @@
 //! Architecture invariant: the scene is plain data plus the surface geometry (signed
 //! distances). It parses and validates the TOML — unknown keys are errors — and resolves
 //! materials per atom type; it reads no dumps and builds no networks, so that other engines
-//! (the planned DEM reference mode) can read the same file.
+//! (the DEM reference mode, `rca dem`) read the same file.
 
 mod file;
 mod geometry;

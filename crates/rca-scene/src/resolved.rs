@@ -438,8 +438,11 @@ impl Scene {
 
     /// The report factors for the mode `cathode → anode`.
     pub fn report_for(&self, cathode: &str, anode: &str) -> Report {
+        // A mode's factors do not depend on which surface is at the higher potential.
+        let key = |a: &str, b: &str| (a.to_string(), b.to_string());
         self.report_modes
-            .get(&(cathode.to_string(), anode.to_string()))
+            .get(&key(cathode, anode))
+            .or_else(|| self.report_modes.get(&key(anode, cathode)))
             .copied()
             .unwrap_or(self.report)
     }

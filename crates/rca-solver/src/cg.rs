@@ -8,9 +8,13 @@
 //! `E(x) = Σ g (Δx)²` (1 V applied) satisfies `E(x) = I* + ‖x − v*‖²_A` (Dirichlet's
 //! principle), so `R = 1/E(x)` is a lower bound of the true resistance whose relative error
 //! is `‖e‖²_A / I*`. The Strakoš–Tichý estimate `‖e_k‖²_A ≈ Σ_{j=k}^{k+d−1} α_j r_jᵀ z_j`
-//! (d = 25 extra iterations) estimates it from quantities CG already has; the iteration stops
-//! when that estimate divided by `E` is below a tenth of the tolerance, or at the iteration
-//! limit, in which case the solution says it has not converged.
+//! (d = 50 iterations of delay) is a cheap pre-check: once it is below 1 % of the tolerance,
+//! every d iterations a rigorous bracket is computed — `1/E(x) ≤ R*` (Dirichlet) and, from
+//! the branch currents made exactly divergence-free along a spanning tree, `R* ≤ Σ f²/g / J²`
+//! (Thomson) — and CG stops when its relative half-width is within the tolerance. The
+//! reported R is the bracket's midpoint and its error estimate the half-width over the lower
+//! bound, so the estimate bounds the actual error; at the iteration limit the solution says
+//! it has not converged.
 
 use crate::compensated::Dd;
 use crate::grounded::{GroundedNetwork, Method, Solution, SolveOptions};

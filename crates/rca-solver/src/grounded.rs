@@ -4,14 +4,14 @@
 //! The reduced Laplacian `A` (free × free) is symmetric positive definite exactly when every
 //! free node is connected to a terminal, which [`GroundedNetworkBuilder::build`] checks.
 //!
-//! **Accuracy.** Both `A v = b_source` (source 1, sink 0) and `A u = b_sink` (source 0,
-//! sink 1) are solved with the same factor, `u = 1 − v` in exact arithmetic. The source
-//! current is taken from `u` and the sink current from `v`, so each is a sum of terms that
-//! are small where it matters — never `1 − v` formed by cancellation near the source. Each
-//! solution is then refined: the residual is evaluated in flux form, `r_i = Σ_j g_ij (x_j −
-//! x_i)`, with exact products and double-double sums, and the correction solved with the same
-//! factor. The reported `current_imbalance = |I_source − I_sink| / I` is therefore a true
-//! Kirchhoff check of the refined solution, not of the factor's round-off.
+//! **Accuracy.** `A v = b` (source 1 V, sink 0 V) is solved with the factor and refined with
+//! the potentials kept in double-double: the residual is evaluated in flux form,
+//! `r_i = Σ_j g_ij (x_j − x_i)`, with double-double differences, exact products and
+//! double-double sums (the assembled diagonal is never used), and each correction is solved
+//! with the factor, finished by factor-preconditioned CG when the factor is not accurate
+//! enough. The currents `Σ g (1 − x)` out of the source and `Σ g x` into the sink are taken
+//! from the double-double potentials, so the reported `current_imbalance` is a true Kirchhoff
+//! check of the refined solution, not of the factor's round-off (docs/numerics.md §4).
 
 use faer::Par;
 use faer::prelude::*;
@@ -142,8 +142,8 @@ pub struct Solution {
     /// The method that produced this solution.
     pub method: Method,
     /// Estimated relative error of `resistance_ohm`: for Cholesky the larger of the Kirchhoff
-    /// imbalance and the backward error after refinement; for CG the Strakoš–Tichý estimate
-    /// of the energy-norm error, which is the relative error of the energy-based current.
+    /// imbalance and the backward error after refinement; for CG the relative half-width of
+    /// a rigorous Dirichlet/Thomson bracket of R. Never below half an ulp.
     pub error_estimate: f64,
     /// Whether `error_estimate ≤ tolerance`.
     pub converged: bool,
@@ -522,7 +522,7 @@ impl GroundedNetwork {
                 residual: 0.0,
                 refinement_steps: 0,
                 method: Method::Cholesky,
-                error_estimate: 0.0,
+                error_estimate: 0.5 * f64::EPSILON,
                 converged: true,
                 potentials: opts.keep_potentials.then(Vec::new),
             });

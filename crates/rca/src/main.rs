@@ -202,6 +202,9 @@ fn process(args: ProcessArgs) -> Result<()> {
         // Each rank keeps its rows in memory; rank 0 merges and writes them.
         let mut mine = Vec::new();
         let result = pool.install(|| run(&scene, &inputs, &opts, &mut mine, &on_event));
+        if let Some(b) = &bar {
+            b.finish_and_clear();
+        }
         if let Some((csv, all_ok)) = world.gather_rows(mine, result.is_ok())? {
             match &args.output {
                 Some(path) => std::fs::write(path, &csv)
