@@ -228,8 +228,10 @@ pub fn pack_count(
     templates: &[Template],
     u: f64,
 ) -> usize {
+    // LIGGGHTS' insert/pack counts every particle whose centre is in the region (measured:
+    // docs/cross_check.md), not only those wholly inside it.
     let occupied: f64 = (0..engine.p.len())
-        .filter(|&i| region.contains_sphere(engine.p.x[i], engine.p.radius[i]))
+        .filter(|&i| region.contains_sphere(engine.p.x[i], 0.0))
         .map(|i| 4.0 / 3.0 * PI * engine.p.radius[i].powi(3))
         .sum();
     let n = ((phi * region.volume() - occupied) / volume_expect(templates) + u).floor();
