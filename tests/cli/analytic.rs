@@ -370,3 +370,14 @@ fn solver_choice_and_rows_that_miss_the_tolerance() {
         assert!(num(&r, "error_estimate") > 1e-17);
     }
 }
+
+#[test]
+fn time_column_is_empty_without_a_step_length() {
+    let (parts, top) = chain(3, 1e-4, 2e-4, 0.0, 0.0, 1, &|_| 1);
+    let scene = plane_scene(ONE_MATERIAL, 0.0, top, "").replace("dt = 1e-5\n", "");
+    let dir = scratch(&scene, &[atoms_frame(500, &parts)]);
+    let row = &process_ok(dir.path(), &[])[0];
+    assert_eq!(row["timestep"], "500");
+    assert_eq!(row["time_s"], "");
+    assert_eq!(row["status"], "ok");
+}
