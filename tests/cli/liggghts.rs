@@ -223,3 +223,37 @@ fn furnace_fixture_both_conduction_modes() {
         assert!((full - model * 2.0 / 12.0).abs() <= 1e-15 * full);
     }
 }
+
+#[test]
+fn same_bytes_for_any_thread_count_and_file_layout() {
+    let dir = fixture("liggghts_small");
+    let reference = process(dir.to_str().unwrap(), &["--threads", "1"]).stdout;
+    for t in ["2", "8"] {
+        assert_eq!(
+            process(dir.to_str().unwrap(), &["--threads", t]).stdout,
+            reference,
+            "--threads {t}"
+        );
+    }
+    // The same frames concatenated into one multi-frame file.
+    let copy = copy_fixture("liggghts_small");
+    let mut all = String::new();
+    for f in [
+        "atoms_50000.liggghts",
+        "atoms_50500.liggghts",
+        "atoms_51000.liggghts",
+    ] {
+        let p = copy.path().join(f);
+        all.push_str(&std::fs::read_to_string(&p).unwrap());
+        std::fs::remove_file(p).unwrap();
+    }
+    std::fs::write(copy.path().join("atoms_all.liggghts"), all).unwrap();
+    let scene = std::fs::read_to_string(copy.path().join("scene.toml"))
+        .unwrap()
+        .replace("\"atoms_*.liggghts\"", "\"atoms_all.liggghts\"");
+    std::fs::write(copy.path().join("scene.toml"), scene).unwrap();
+    assert_eq!(
+        process(copy.path().to_str().unwrap(), &["--threads", "2"]).stdout,
+        reference
+    );
+}
