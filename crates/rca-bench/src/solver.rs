@@ -29,6 +29,10 @@ pub struct SolverArgs {
     /// Seed.
     #[arg(long, default_value_t = 7)]
     seed: u64,
+    /// Skip the CG rows above this many nodes (they run to the iteration limit on stiff
+    /// networks, minutes per row at 1e6).
+    #[arg(long, default_value_t = usize::MAX)]
+    max_cg_size: usize,
 }
 
 fn network(n: usize, spread: f64, seed: u64) -> GroundedNetwork {
@@ -136,6 +140,9 @@ pub fn run(args: SolverArgs) -> Result<()> {
             ];
             let mut reference = f64::NAN;
             for (k, (name, opts)) in methods.iter().enumerate() {
+                if opts.method == Method::Cg && n > args.max_cg_size {
+                    continue;
+                }
                 let t = Instant::now();
                 let s = net.solve(opts)?;
                 let secs = t.elapsed().as_secs_f64();
