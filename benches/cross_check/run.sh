@@ -20,7 +20,7 @@
 #              does (a diagnostic build from git HEAD in $WORK/ws; the repository is untouched)
 #
 # usage: benches/cross_check/run.sh [build] [impact] [pour] [pour96] [tiny] [feedfix] [summary]
-#        (default: all)
+#        (default: all but feedfix)
 # env:   RCA (target/release/rca), WORK (/tmp/rca_cross_check: raw runs, ~0.4 GB with the
 #        default seeds), CARGO_TARGET_DIR (/tmp/xcheck-target, for dem_probe), POUR_SEEDS (5),
 #        TINY_SEEDS (4), POUR_T (3.5), TINY_T (16), JOBS (2: LIGGGHTS and rca dem run side by
@@ -45,7 +45,9 @@ JOBS="${JOBS:-2}"
 [ -x "$RCA" ] || { echo "no rca binary at $RCA (set RCA)" >&2; exit 1; }
 
 STAGES=("$@")
-[ ${#STAGES[@]} -eq 0 ] && STAGES=(build impact pour pour96 tiny feedfix summary)
+# feedfix reproduces a historical diagnosis (the fix is in rca-dem since 074fdf4): run it
+# only when asked, against a checkout before that commit.
+[ ${#STAGES[@]} -eq 0 ] && STAGES=(build impact pour pour96 tiny summary)
 want() { local s; for s in "${STAGES[@]}"; do [ "$s" = "$1" ] && return 0; done; return 1; }
 
 mkdir -p "$WORK" "$RES"
