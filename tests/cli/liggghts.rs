@@ -218,7 +218,14 @@ fn furnace_fixture_both_conduction_modes() {
         "--quiet",
     ]);
     assert_eq!(sym.code, 0, "{}", sym.stderr);
-    for r in sym.rows().iter().filter(|r| r["connected"] == "true") {
+    let sym_rows = sym.rows();
+    let connected: Vec<_> = sym_rows
+        .iter()
+        .filter(|r| r["connected"] == "true")
+        .collect();
+    // The committed frames: the first is open, the other two connected.
+    assert_eq!(connected.len(), 2, "{sym_rows:?}");
+    for r in connected {
         let (model, full) = (num(r, "resistance_ohm"), num(r, "resistance_full_ohm"));
         assert!((full - model * 2.0 / 12.0).abs() <= 1e-15 * full);
     }

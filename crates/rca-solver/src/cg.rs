@@ -157,7 +157,6 @@ impl GroundedNetwork {
         let mut ap = vec![0.0; n];
         // α_j γ_j of the last DELAY iterations.
         let mut window: std::collections::VecDeque<f64> = std::collections::VecDeque::new();
-        let mut estimate = f64::INFINITY;
         let mut iterations = 0;
         while iterations < opts.max_iterations {
             self.apply(&p, &mut ap);
@@ -177,7 +176,7 @@ impl GroundedNetwork {
             }
             if window.len() == DELAY {
                 let energy_error: f64 = window.iter().sum();
-                estimate = energy_error / self.energy(&x).max(f64::MIN_POSITIVE);
+                let estimate = energy_error / self.energy(&x).max(f64::MIN_POSITIVE);
                 if estimate <= 0.01 * opts.tolerance && iterations % DELAY == 0 {
                     // The cheap estimate can be optimistic while CG stagnates: stop only
                     // when the rigorous bracket is narrow enough too.
@@ -217,7 +216,6 @@ impl GroundedNetwork {
             f64::INFINITY
         };
         let error_estimate = half_width.max(0.5 * f64::EPSILON);
-        let _ = estimate;
         Solution {
             resistance_ohm: resistance,
             current_source: i_source,

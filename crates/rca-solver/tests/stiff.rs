@@ -12,31 +12,9 @@ use rca_solver::{GroundedNetwork, SolveOptions, Terminal};
 
 /// Nodes `0..n_free` free, `n_free` = source, `n_free + 1` = sink.
 fn solve(n_free: usize, edges: &[(usize, usize, f64)]) -> rca_solver::Solution {
-    let (src, snk) = (n_free, n_free + 1);
-    let mut b = GroundedNetwork::builder(n_free);
-    for &(x, y, g) in edges {
-        match (x, y) {
-            (a, b2) if a < n_free && b2 < n_free => {
-                b.edge(a, b2, g);
-            }
-            (a, t) | (t, a) if a < n_free => {
-                b.terminal_edge(
-                    a,
-                    if t == src {
-                        Terminal::Source
-                    } else {
-                        Terminal::Sink
-                    },
-                    g,
-                );
-            }
-            _ => {
-                assert!((x == src && y == snk) || (x == snk && y == src));
-                b.direct(g);
-            }
-        }
-    }
-    b.build().unwrap().solve(&SolveOptions::default()).unwrap()
+    build(n_free, edges)
+        .solve(&SolveOptions::default())
+        .unwrap()
 }
 
 fn rel(a: f64, b: f64) -> f64 {
