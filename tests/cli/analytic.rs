@@ -295,13 +295,19 @@ fn deep_wall_overlap_policy() {
         "--anode",
         "top",
     ]);
-    assert_eq!(r.code, 2);
+    // The frame fails on its own: an `error` row, the reason on stderr, exit code 1.
+    assert_eq!(r.code, 1, "{}", r.stderr);
     assert!(
         r.stderr
             .contains("timestep 0: particle 1 against surface \"bottom\": deep overlap"),
         "{}",
         r.stderr
     );
+    let rows = r.rows();
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0]["status"], "error");
+    assert_eq!(rows[0]["resistance_ohm"], "");
+    assert_eq!(rows[0]["time_s"], "0.0");
 }
 
 #[test]

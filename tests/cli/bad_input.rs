@@ -11,6 +11,7 @@ fn fail(dir: &std::path::Path, cathode: &str, anode: &str) -> Run {
         cathode,
         "--anode",
         anode,
+        "--fail-fast",
     ]);
     assert_eq!(
         r.code,

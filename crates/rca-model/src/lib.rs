@@ -6,6 +6,7 @@
 //! eqs. 14–16) in their cancellation-free forms.
 
 pub mod consumption;
+pub mod interface;
 pub mod modulus;
 
 pub mod resistance;

@@ -76,6 +76,14 @@ impl ContactNetwork {
     /// Edges must have positive finite conductance between distinct nodes; a bad one is
     /// returned as the solver's [`SolveError`].
     pub fn reduce(&self) -> Result<(Reduction, ReductionStats), SolveError> {
+        self.reduce_with(true)
+    }
+
+    /// As [`reduce`](Self::reduce), but with `prune = false` every node of the
+    /// cathode–anode component stays an unknown (dangling trees and series chains included),
+    /// so the solution has a potential for each of them — for field output, at a higher
+    /// solve cost.
+    pub fn reduce_with(&self, prune: bool) -> Result<(Reduction, ReductionStats), SolveError> {
         let n = self.n_nodes;
         let attached = self
             .cathode
@@ -180,7 +188,7 @@ impl ContactNetwork {
             .collect();
         let mut alive = vec![true; m];
         let (mut n_dangling, mut n_series) = (0, 0);
-        loop {
+        while prune {
             let dropped = prune_dangling(m, &edges, &mut alive);
             edges.retain(|&(a, b, _)| (a < 2 || alive[a]) && (b < 2 || alive[b]));
             let (reduced, eliminated) = eliminate_series(m, &edges, &mut alive);

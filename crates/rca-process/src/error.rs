@@ -24,6 +24,14 @@ pub enum ProcessError {
         /// What is wrong, with particle ids.
         msg: String,
     },
+    /// Writing an output file other than the CSV.
+    #[error("{}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Underlying error.
+        source: std::io::Error,
+    },
     /// Writing the CSV.
     #[error("writing output: {0}")]
     Output(#[source] std::io::Error),

@@ -1,10 +1,18 @@
-//! One timestep: parsed dumps → contacts → conductances → network → resistance row.
+//! One timestep: parsed dumps → contacts → conductances → network → one result per
+//! conduction mode (and, in a sweep, per scene variant).
+//!
+//! A frame is parsed once ([`parse_frame`]); [`evaluate`] then turns it into resistances for a
+//! scene. Contacts depend only on which materials conduct, so they are found once per
+//! distinct conductive set ([`ContactCache`]) and reused by every mode and sweep value.
 
 use std::time::Instant;
 
 use rca_contacts::{SurfaceContact, deepest_per_particle, find_pairs, find_surface_contacts};
 use rca_dump::{
-    AtomFrame, LocalLayout, RawFrame, WallFrame, parse_atoms, parse_pairs, parse_walls,
+    AtomFrame, LocalLayout, PairFrame, RawFrame, WallFrame, parse_atoms, parse_pairs, parse_walls,
+};
+use rca_model::interface::{
+    effective_radius, film_resistance, hertz_contact_radius, holm_constriction,
 };
 use rca_model::{pair_resistance, wall_half_resistance};
 use rca_network::{Attachment, ContactNetwork, Reduction};
@@ -12,27 +20,63 @@ use rca_scene::{ElectrodeContact, Scene, Surface};
 use rca_solver::{SolveOptions, SymbolicCache};
 
 use crate::ProcessError;
-use crate::row::{Row, Status, Timings};
+use crate::row::{FrameResult, ModeResult, Status, Timings};
+
+/// A conduction mode: the surface at 1 V and the one at 0 V.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Mode {
+    /// Surface at 1 V.
+    pub cathode: String,
+    /// Surface at 0 V.
+    pub anode: String,
+}
+
+impl Mode {
+    /// `CATHODE:ANODE`.
+    pub fn name(&self) -> String {
+        format!("{}:{}", self.cathode, self.anode)
+    }
+
+    /// Parses `CATHODE:ANODE`.
+    pub fn parse(s: &str) -> Result<Mode, String> {
+        match s.split_once(':') {
+            Some((c, a)) if !c.is_empty() && !a.is_empty() && !a.contains(':') => Ok(Mode {
+                cathode: c.to_string(),
+                anode: a.to_string(),
+            }),
+            _ => Err(format!(
+                "{s:?}: name a conduction mode as CATHODE:ANODE, e.g. electrode:base"
+            )),
+        }
+    }
+}
+
+/// Per-particle fields of one mode, for field output (`--vtk`).
+#[derive(Clone, Debug)]
+pub struct Field {
+    /// Potential of each particle in V (cathode 1 V, anode 0 V); NaN for particles outside the
+    /// component that joins the electrodes.
+    pub potential_v: Vec<f64>,
+    /// Conducting contacts `(a, b, g)` between particles (rows), conductance in S.
+    pub edges: Vec<(u32, u32, f64)>,
+    /// Current in A flowing from the electrodes into each particle (cathode minus anode
+    /// attachment), at 1 V across the mode.
+    pub electrode_current_a: Vec<f64>,
+}
 
 /// Everything a frame needs from the run, shared by all frames.
 #[derive(Clone, Copy, Debug)]
 pub struct FrameConfig<'a> {
-    /// The scene.
-    pub scene: &'a Scene,
-    /// Surface at 1 V.
-    pub cathode: &'a Surface,
-    /// Surface at 0 V.
-    pub anode: &'a Surface,
     /// Layout of the pair contact dump, when there is one.
     pub pair_layout: Option<&'a LocalLayout>,
     /// Layout of the wall contact dump, when there is one.
     pub wall_layout: Option<&'a LocalLayout>,
-    /// Full-furnace factors of this conduction mode.
-    pub report: rca_scene::Report,
     /// Solver options.
     pub solve: SolveOptions,
     /// Symbolic analyses shared by the frames of a run.
     pub cache: Option<&'a SymbolicCache>,
+    /// Also compute each mode's [`Field`] (a second, unpruned solve).
+    pub fields: bool,
 }
 
 /// The raw frames of one timestep.
@@ -46,6 +90,19 @@ pub struct FrameInput {
     pub walls: Option<RawFrame>,
 }
 
+/// The parsed dumps of one timestep.
+#[derive(Debug)]
+pub struct ParsedFrame {
+    /// Atoms.
+    pub atoms: AtomFrame,
+    /// Pair contacts, when dumped.
+    pub pairs: Option<PairFrame>,
+    /// Wall contacts, when dumped.
+    pub walls: Option<WallFrame>,
+    /// Seconds spent parsing.
+    pub parse_s: f64,
+}
+
 fn frame_err(atoms: &AtomFrame, msg: String) -> ProcessError {
     ProcessError::Frame {
         path: atoms.path.to_path_buf(),
@@ -54,38 +111,63 @@ fn frame_err(atoms: &AtomFrame, msg: String) -> ProcessError {
     }
 }
 
-/// Per-particle material data of a frame.
-struct Particles {
-    material: Vec<u32>,
-    /// Conductivity in S/m, 0 for insulators.
-    sigma: Vec<f64>,
-    conductive: Vec<u32>,
+/// Parses the dumps of one timestep.
+pub fn parse_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<ParsedFrame, ProcessError> {
+    let t0 = Instant::now();
+    let atoms = parse_atoms(&input.atoms)?;
+    let pairs = match (&input.pairs, cfg.pair_layout) {
+        (Some(r), Some(l)) => Some(parse_pairs(r, l)?),
+        _ => None,
+    };
+    let walls = match (&input.walls, cfg.wall_layout) {
+        (Some(r), Some(l)) => Some(parse_walls(r, l)?),
+        _ => None,
+    };
+    Ok(ParsedFrame {
+        atoms,
+        pairs,
+        walls,
+        parse_s: t0.elapsed().as_secs_f64(),
+    })
 }
 
-fn classify(cfg: &FrameConfig<'_>, atoms: &AtomFrame) -> Result<Particles, ProcessError> {
-    let n = atoms.ids.len();
-    let mut material = Vec::with_capacity(n);
-    let mut sigma = Vec::with_capacity(n);
-    let mut conductive = Vec::new();
-    for k in 0..n {
+/// Contacts of a frame for one set of conductive materials.
+struct Contacts {
+    /// Which materials conduct (the cache key).
+    conducts: Vec<bool>,
+    /// Material index of each particle.
+    material: Vec<u32>,
+    /// Rows of the conductive particles.
+    conductive: Vec<u32>,
+    /// Conductive–conductive contacts `(i, j, δ_sim in m)`.
+    pairs: Vec<(u32, u32, f64)>,
+    /// Conductive particles touching each surface, by surface name.
+    surfaces: Vec<(String, Vec<SurfaceContact>)>,
+}
+
+/// Contacts already found in this frame, by conductive set.
+#[derive(Default)]
+pub struct ContactCache {
+    sets: Vec<Contacts>,
+}
+
+fn classify(scene: &Scene, atoms: &AtomFrame) -> Result<(Vec<u32>, Vec<bool>), ProcessError> {
+    let conducts: Vec<bool> = scene
+        .materials
+        .iter()
+        .map(|m| m.conductivity.is_some_and(|s| s > 0.0))
+        .collect();
+    let mut material = Vec::with_capacity(atoms.ids.len());
+    for k in 0..atoms.ids.len() {
         let t = atoms.types[k];
-        let m = cfg.scene.material_of_type(t).ok_or_else(|| {
+        let m = scene.material_of_type(t).ok_or_else(|| {
             frame_err(atoms, format!(
                 "particle {} (line {}) has atom type {t}, which no [materials] table of {} lists",
-                atoms.ids[k], atoms.data_line + k, cfg.scene.path.display()))
+                atoms.ids[k], atoms.data_line + k, scene.path.display()))
         })?;
-        let s = cfg.scene.materials[m].conductivity.unwrap_or(0.0);
-        if s > 0.0 {
-            conductive.push(k as u32);
-        }
         material.push(m as u32);
-        sigma.push(s);
     }
-    Ok(Particles {
-        material,
-        sigma,
-        conductive,
-    })
+    Ok((material, conducts))
 }
 
 /// Box length (m) of each periodic axis (`pp` boundary flags), `None` for the others.
@@ -108,10 +190,11 @@ fn periodic_lengths(atoms: &AtomFrame) -> Result<[Option<f64>; 3], ProcessError>
 
 /// Conductive–conductive contacts `(i, j, δ_sim)` from the pair dump or from geometry.
 fn pair_contacts(
-    cfg: &FrameConfig<'_>,
+    scene: &Scene,
     atoms: &AtomFrame,
-    parts: &Particles,
-    pairs: Option<rca_dump::PairFrame>,
+    is_conductive: &dyn Fn(usize) -> bool,
+    conductive: &[u32],
+    pairs: Option<&PairFrame>,
 ) -> Result<Vec<(u32, u32, f64)>, ProcessError> {
     let periodic = periodic_lengths(atoms)?;
     let Some(p) = pairs else {
@@ -124,7 +207,7 @@ fn pair_contacts(
                 ),
             ));
         }
-        return Ok(find_pairs(&atoms.pos, &atoms.radius, &parts.conductive)
+        return Ok(find_pairs(&atoms.pos, &atoms.radius, conductive)
             .into_iter()
             .map(|c| (c.i, c.j, c.delta))
             .collect());
@@ -141,7 +224,7 @@ fn pair_contacts(
             )
         })
     };
-    let tol = cfg.scene.network.contact_mismatch_tolerance;
+    let tol = scene.network.contact_mismatch_tolerance;
     let mut keyed: Vec<(u64, u64, usize)> = Vec::with_capacity(p.id_i.len());
     let mut out = Vec::new();
     for k in 0..p.id_i.len() {
@@ -187,7 +270,7 @@ fn pair_contacts(
             }
             None => from_pos,
         };
-        if parts.sigma[a] == 0.0 || parts.sigma[b] == 0.0 {
+        if !is_conductive(a) || !is_conductive(b) {
             continue;
         }
         if delta > 0.0 {
@@ -217,7 +300,8 @@ fn pair_contacts(
 fn surface_contacts(
     surface: &Surface,
     atoms: &AtomFrame,
-    parts: &Particles,
+    is_conductive: &dyn Fn(usize) -> bool,
+    conductive: &[u32],
     walls: Option<&WallFrame>,
 ) -> Result<Vec<SurfaceContact>, ProcessError> {
     if let (Some(mesh), Some(w)) = (surface.mesh, walls) {
@@ -230,7 +314,7 @@ fn surface_contacts(
             let i = atoms.index.get(id).ok_or_else(|| frame_err(atoms, format!(
                 "wall contact at {}:{} names particle id {id}, which is not in the atom dump",
                 w.path.display(), w.data_line + k)))?;
-            if parts.sigma[i] == 0.0 {
+            if !is_conductive(i) {
                 continue;
             }
             let delta = match (&w.delta, &w.distance) {
@@ -257,7 +341,7 @@ fn surface_contacts(
             g,
             &atoms.pos,
             &atoms.radius,
-            &parts.conductive,
+            conductive,
         )),
         None => Err(frame_err(
             atoms,
@@ -269,25 +353,81 @@ fn surface_contacts(
     }
 }
 
+impl ContactCache {
+    /// The contacts of `frame` for `scene`'s conductive set, finding them on first use, with
+    /// the surface contacts of every surface `modes` name.
+    fn get(
+        &mut self,
+        scene: &Scene,
+        modes: &[Mode],
+        frame: &ParsedFrame,
+    ) -> Result<&Contacts, ProcessError> {
+        let atoms = &frame.atoms;
+        let (material, conducts) = classify(scene, atoms)?;
+        let pos = match self.sets.iter().position(|c| c.conducts == conducts) {
+            Some(p) => p,
+            None => {
+                let is_conductive = |k: usize| conducts[material[k] as usize];
+                let conductive: Vec<u32> = (0..material.len() as u32)
+                    .filter(|&k| is_conductive(k as usize))
+                    .collect();
+                let pairs = pair_contacts(
+                    scene,
+                    atoms,
+                    &is_conductive,
+                    &conductive,
+                    frame.pairs.as_ref(),
+                )?;
+                self.sets.push(Contacts {
+                    conducts: conducts.clone(),
+                    material,
+                    conductive,
+                    pairs,
+                    surfaces: Vec::new(),
+                });
+                self.sets.len() - 1
+            }
+        };
+        let set = &mut self.sets[pos];
+        for m in modes {
+            for name in [&m.cathode, &m.anode] {
+                if set.surfaces.iter().any(|(n, _)| n == name) {
+                    continue;
+                }
+                let surface = scene.surface(name).map_err(ProcessError::Input)?;
+                let is_conductive = |k: usize| set.conducts[set.material[k] as usize];
+                let found = surface_contacts(
+                    surface,
+                    atoms,
+                    &is_conductive,
+                    &set.conductive,
+                    frame.walls.as_ref(),
+                )?;
+                set.surfaces.push((name.clone(), found));
+            }
+        }
+        Ok(&self.sets[pos])
+    }
+}
+
 fn attachments(
-    cfg: &FrameConfig<'_>,
+    scene: &Scene,
     surface: &Surface,
     atoms: &AtomFrame,
-    parts: &Particles,
-    contacts: &[SurfaceContact],
+    contacts: &Contacts,
+    sigma: &[f64],
+    found: &[SurfaceContact],
     n_deep: &mut usize,
 ) -> Result<Vec<(u32, Attachment)>, ProcessError> {
-    let mut out = Vec::with_capacity(contacts.len());
-    for c in contacts {
+    let mut out = Vec::with_capacity(found.len());
+    for c in found {
         let i = c.i as usize;
-        if cfg.scene.network.electrode_contact == ElectrodeContact::Ideal {
+        if scene.network.electrode_contact == ElectrodeContact::Ideal {
             out.push((c.i, Attachment::Ideal));
             continue;
         }
-        let delta = c.delta
-            * cfg
-                .scene
-                .wall_correction(parts.material[i] as usize, surface);
+        let m = contacts.material[i] as usize;
+        let delta = c.delta * scene.wall_correction(m, surface);
         if !delta.is_finite() {
             return Err(frame_err(
                 atoms,
@@ -297,13 +437,8 @@ fn attachments(
                 ),
             ));
         }
-        let half = wall_half_resistance(
-            atoms.radius[i],
-            parts.sigma[i],
-            delta,
-            cfg.scene.network.deep_overlap,
-        )
-        .map_err(|e| {
+        let (r, s) = (atoms.radius[i], sigma[m]);
+        let half = wall_half_resistance(r, s, delta, scene.network.deep_overlap).map_err(|e| {
             frame_err(
                 atoms,
                 format!(
@@ -316,11 +451,20 @@ fn attachments(
             if h.deep {
                 *n_deep += 1;
             }
+            let mut ohm = h.ohm;
+            let film = scene.wall_film(m, surface);
+            if scene.network.holm_constriction || film > 0.0 {
+                let a = hertz_contact_radius(r, delta);
+                if scene.network.holm_constriction {
+                    ohm += holm_constriction(s, f64::INFINITY, a);
+                }
+                ohm += film_resistance(film, a);
+            }
             out.push((
                 c.i,
                 // A half-term too small to invert is an ideal contact for all purposes.
-                if (1.0 / h.ohm).is_finite() {
-                    Attachment::Conductance(1.0 / h.ohm)
+                if (1.0 / ohm).is_finite() {
+                    Attachment::Conductance(1.0 / ohm)
                 } else {
                     Attachment::Ideal
                 },
@@ -332,7 +476,7 @@ fn attachments(
 
 /// `timestep · dt` in s. When `1/dt` is an integer (dt = 1.6e-4 s → 6250 steps per second),
 /// divide by it instead, so that whole seconds print as such (14.0, not 14.000000000000002).
-fn step_time(timestep: u64, dt: f64) -> f64 {
+pub(crate) fn step_time(timestep: u64, dt: f64) -> f64 {
     let per_second = 1.0 / dt;
     let rounded = per_second.round();
     if rounded >= 1.0 && (per_second - rounded).abs() <= 1e-9 * rounded {
@@ -342,46 +486,42 @@ fn step_time(timestep: u64, dt: f64) -> f64 {
     }
 }
 
-/// Processes one timestep.
-pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, ProcessError> {
-    let t0 = Instant::now();
-    let atoms = parse_atoms(&input.atoms)?;
-    let pairs = match (&input.pairs, cfg.pair_layout) {
-        (Some(r), Some(l)) => Some(parse_pairs(r, l)?),
-        _ => None,
-    };
-    let walls = match (&input.walls, cfg.wall_layout) {
-        (Some(r), Some(l)) => Some(parse_walls(r, l)?),
-        _ => None,
-    };
-    let t1 = Instant::now();
-
-    let parts = classify(cfg, &atoms)?;
-    let contacts = pair_contacts(cfg, &atoms, &parts, pairs)?;
-    let scene = cfg.scene;
+/// Conductances of the pair contacts of `contacts` under `scene` (S), with the number of
+/// deep overlaps.
+fn pair_conductances(
+    scene: &Scene,
+    atoms: &AtomFrame,
+    contacts: &Contacts,
+    sigma: &[f64],
+) -> Result<(Vec<(u32, u32, f64)>, usize), ProcessError> {
     let nm = scene.materials.len();
     let mut factor = vec![1.0; nm * nm];
+    let mut film = vec![0.0; nm * nm];
     for a in 0..nm {
         for b in 0..nm {
             factor[a * nm + b] = scene.pair_correction(a, b);
+            film[a * nm + b] = scene.pair_film(a, b);
         }
     }
+    let holm = scene.network.holm_constriction;
     let mut n_deep = 0;
-    let mut edges = Vec::with_capacity(contacts.len());
-    for &(i, j, delta) in &contacts {
+    let mut edges = Vec::with_capacity(contacts.pairs.len());
+    for &(i, j, delta) in &contacts.pairs {
         let (a, b) = (i as usize, j as usize);
-        let f = factor[parts.material[a] as usize * nm + parts.material[b] as usize];
+        let (ma, mb) = (contacts.material[a] as usize, contacts.material[b] as usize);
+        let delta = delta * factor[ma * nm + mb];
+        let (ra, rb) = (atoms.radius[a], atoms.radius[b]);
         let res = pair_resistance(
-            atoms.radius[a],
-            atoms.radius[b],
-            parts.sigma[a],
-            parts.sigma[b],
-            delta * f,
+            ra,
+            rb,
+            sigma[ma],
+            sigma[mb],
+            delta,
             scene.network.deep_overlap,
         )
         .map_err(|e| {
             frame_err(
-                &atoms,
+                atoms,
                 format!("contact {}–{}: {e}", atoms.ids[a], atoms.ids[b]),
             )
         })?;
@@ -389,104 +529,237 @@ pub fn process_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<Row, P
             if r.deep {
                 n_deep += 1;
             }
-            let g = 1.0 / r.ohm;
+            let mut ohm = r.ohm;
+            let rho_film = film[ma * nm + mb];
+            if holm || rho_film > 0.0 {
+                let spot = hertz_contact_radius(effective_radius(ra, rb), delta);
+                if holm {
+                    ohm += holm_constriction(sigma[ma], sigma[mb], spot);
+                }
+                ohm += film_resistance(rho_film, spot);
+            }
+            let g = 1.0 / ohm;
             if !g.is_finite() {
                 return Err(frame_err(
-                    &atoms,
+                    atoms,
                     format!(
                         "contact {}–{}: resistance {:e} Ω is too small to invert",
-                        atoms.ids[a], atoms.ids[b], r.ohm
+                        atoms.ids[a], atoms.ids[b], ohm
                     ),
                 ));
             }
             edges.push((i, j, g));
         }
     }
-    let cath = surface_contacts(cfg.cathode, &atoms, &parts, walls.as_ref())?;
-    let anod = surface_contacts(cfg.anode, &atoms, &parts, walls.as_ref())?;
-    let cathode = attachments(cfg, cfg.cathode, &atoms, &parts, &cath, &mut n_deep)?;
-    let anode = attachments(cfg, cfg.anode, &atoms, &parts, &anod, &mut n_deep)?;
-    let t2 = Instant::now();
+    Ok((edges, n_deep))
+}
 
-    let net = ContactNetwork {
-        n_nodes: atoms.ids.len(),
-        edges,
-        cathode,
-        anode,
-    };
-    let n_contacts = net.edges.len();
-    let (reduction, stats) = net
-        .reduce()
-        .map_err(|e| frame_err(&atoms, format!("contact network: {e}")))?;
-
-    let t3 = Instant::now();
-
-    let mut row = Row {
-        timestep: atoms.timestep,
-        time_s: scene.dump.dt.map(|dt| step_time(atoms.timestep, dt)),
-        resistance_ohm: Some(f64::INFINITY),
-        resistance_full_ohm: Some(f64::INFINITY),
-        connected: false,
-        status: Status::Open,
-        n_particles: atoms.ids.len(),
-        n_conductive: parts.conductive.len(),
-        n_contacts,
-        n_cathode: cath.len(),
-        n_anode: anod.len(),
-        n_network: stats.n_network,
-        n_deep,
-        solver: None,
-        error_estimate: None,
-        current_imbalance: None,
-        residual: None,
-        timings: Timings::default(),
-    };
-    match reduction {
-        Reduction::Open => {}
-        Reduction::Short { .. } => {
-            row.resistance_ohm = Some(0.0);
-            row.connected = true;
-            row.status = Status::Short;
-            row.current_imbalance = Some(0.0);
-            row.residual = Some(0.0);
-            row.error_estimate = Some(0.0);
-        }
-        Reduction::Connected { grounded, .. } => {
-            let sol = grounded
-                .solve_with(&cfg.solve, cfg.cache)
-                .map_err(|e| frame_err(&atoms, format!("solve failed: {e}")))?;
-            row.connected = true;
-            row.solver = Some(sol.method);
-            row.error_estimate = Some(sol.error_estimate);
-            row.current_imbalance = Some(sol.current_imbalance);
-            row.residual = Some(sol.residual);
-            if sol.converged {
-                row.status = Status::Ok;
-                row.resistance_ohm = Some(sol.resistance_ohm);
-            } else {
-                // Not solved to the requested accuracy: say so instead of writing a number.
-                row.status = Status::Inaccurate;
-                row.resistance_ohm = None;
+/// Potentials of every particle from an unpruned reduction's solution.
+fn field_of(
+    net: &ContactNetwork,
+    cfg: &FrameConfig<'_>,
+    atoms: &AtomFrame,
+) -> Result<Field, ProcessError> {
+    let n = net.n_nodes;
+    let mut potential_v = vec![f64::NAN; n];
+    // Ideally attached particles sit at their electrode's potential.
+    for (list, v) in [(&net.cathode, 1.0), (&net.anode, 0.0)] {
+        for &(row, a) in list {
+            if a == Attachment::Ideal {
+                potential_v[row as usize] = v;
             }
         }
     }
-    let rep = cfg.report;
-    row.resistance_full_ohm = row
-        .resistance_ohm
-        .map(|r| r * rep.series / (rep.parallel * rep.length_scale));
-    let t4 = Instant::now();
-    row.timings = Timings {
-        parse_s: (t1 - t0).as_secs_f64(),
-        contacts_s: (t2 - t1).as_secs_f64(),
-        graph_s: (t3 - t2).as_secs_f64(),
-        solve_s: (t4 - t3).as_secs_f64(),
+    let (reduction, _) = net
+        .reduce_with(false)
+        .map_err(|e| frame_err(atoms, format!("contact network: {e}")))?;
+    if let Reduction::Connected { grounded, nodes } = reduction {
+        let opts = SolveOptions {
+            keep_potentials: true,
+            ..cfg.solve
+        };
+        let sol = grounded
+            .solve_with(&opts, cfg.cache)
+            .map_err(|e| frame_err(atoms, format!("field solve failed: {e}")))?;
+        if let Some(p) = sol.potentials {
+            for (k, &row) in nodes.iter().enumerate() {
+                potential_v[row as usize] = p[k];
+            }
+        }
+    }
+    let mut electrode_current_a = vec![0.0; n];
+    for (list, v) in [(&net.cathode, 1.0), (&net.anode, 0.0)] {
+        for &(row, a) in list {
+            let p = potential_v[row as usize];
+            if let Attachment::Conductance(g) = a
+                && p.is_finite()
+            {
+                // Into the particle: g (V_electrode − V_particle).
+                electrode_current_a[row as usize] += g * (v - p);
+            }
+        }
+    }
+    // An ideally attached particle's total intake from the electrodes is what leaves it
+    // through its contacts (conservation at the particle; its potential is fixed).
+    let mut ideal = vec![false; n];
+    for &(row, a) in net.cathode.iter().chain(&net.anode) {
+        if a == Attachment::Ideal {
+            ideal[row as usize] = true;
+            electrode_current_a[row as usize] = 0.0;
+        }
+    }
+    for &(x, y, g) in &net.edges {
+        let (x, y) = (x as usize, y as usize);
+        let (px, py) = (potential_v[x], potential_v[y]);
+        if px.is_finite() && py.is_finite() {
+            if ideal[x] {
+                electrode_current_a[x] += g * (px - py);
+            }
+            if ideal[y] {
+                electrode_current_a[y] += g * (py - px);
+            }
+        }
+    }
+    let edges = net
+        .edges
+        .iter()
+        .copied()
+        .filter(|&(a, b, _)| {
+            potential_v[a as usize].is_finite() && potential_v[b as usize].is_finite()
+        })
+        .collect();
+    Ok(Field {
+        potential_v,
+        edges,
+        electrode_current_a,
+    })
+}
+
+/// Resistances of a parsed frame under `scene`, one per mode, with the modes' fields when
+/// `cfg.fields` is set.
+pub fn evaluate(
+    cfg: &FrameConfig<'_>,
+    scene: &Scene,
+    modes: &[Mode],
+    frame: &ParsedFrame,
+    cache: &mut ContactCache,
+) -> Result<(FrameResult, Vec<Option<Field>>), ProcessError> {
+    let t1 = Instant::now();
+    let atoms = &frame.atoms;
+    let contacts = cache.get(scene, modes, frame)?;
+    let sigma: Vec<f64> = scene
+        .materials
+        .iter()
+        .map(|m| m.conductivity.unwrap_or(0.0))
+        .collect();
+    let (edges, pair_deep) = pair_conductances(scene, atoms, contacts, &sigma)?;
+    let mut timings = Timings {
+        parse_s: frame.parse_s,
+        contacts_s: (Instant::now() - t1).as_secs_f64(),
+        ..Timings::default()
     };
-    Ok(row)
+    let mut result = FrameResult {
+        timestep: atoms.timestep,
+        time_s: scene.dump.dt.map(|dt| step_time(atoms.timestep, dt)),
+        n_particles: atoms.ids.len(),
+        n_conductive: contacts.conductive.len(),
+        n_contacts: edges.len(),
+        modes: Vec::with_capacity(modes.len()),
+        timings,
+    };
+    let mut fields = Vec::with_capacity(modes.len());
+    let mut net = ContactNetwork {
+        n_nodes: atoms.ids.len(),
+        edges,
+        cathode: Vec::new(),
+        anode: Vec::new(),
+    };
+    for mode in modes {
+        let t2 = Instant::now();
+        let cathode = scene.surface(&mode.cathode).map_err(ProcessError::Input)?;
+        let anode = scene.surface(&mode.anode).map_err(ProcessError::Input)?;
+        let found = |name: &str| {
+            contacts
+                .surfaces
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, c)| c.as_slice())
+                .unwrap_or_default()
+        };
+        let (cath, anod) = (found(&mode.cathode), found(&mode.anode));
+        let mut n_deep = pair_deep;
+        net.cathode = attachments(scene, cathode, atoms, contacts, &sigma, cath, &mut n_deep)?;
+        net.anode = attachments(scene, anode, atoms, contacts, &sigma, anod, &mut n_deep)?;
+        let t3 = Instant::now();
+        timings.contacts_s += (t3 - t2).as_secs_f64();
+        let (reduction, stats) = net
+            .reduce()
+            .map_err(|e| frame_err(atoms, format!("contact network: {e}")))?;
+        let t4 = Instant::now();
+        timings.graph_s += (t4 - t3).as_secs_f64();
+        let mut row = ModeResult {
+            resistance_ohm: Some(f64::INFINITY),
+            resistance_full_ohm: Some(f64::INFINITY),
+            connected: false,
+            status: Status::Open,
+            n_cathode: cath.len(),
+            n_anode: anod.len(),
+            n_network: stats.n_network,
+            n_deep,
+            solver: None,
+            error_estimate: None,
+            current_imbalance: None,
+            residual: None,
+        };
+        match reduction {
+            Reduction::Open => {}
+            Reduction::Short { .. } => {
+                row.resistance_ohm = Some(0.0);
+                row.connected = true;
+                row.status = Status::Short;
+                row.current_imbalance = Some(0.0);
+                row.residual = Some(0.0);
+                row.error_estimate = Some(0.0);
+            }
+            Reduction::Connected { grounded, .. } => {
+                let sol = grounded
+                    .solve_with(&cfg.solve, cfg.cache)
+                    .map_err(|e| frame_err(atoms, format!("solve failed: {e}")))?;
+                row.connected = true;
+                row.solver = Some(sol.method);
+                row.error_estimate = Some(sol.error_estimate);
+                row.current_imbalance = Some(sol.current_imbalance);
+                row.residual = Some(sol.residual);
+                if sol.converged {
+                    row.status = Status::Ok;
+                    row.resistance_ohm = Some(sol.resistance_ohm);
+                } else {
+                    // Not solved to the requested accuracy: say so instead of writing a number.
+                    row.status = Status::Inaccurate;
+                    row.resistance_ohm = None;
+                }
+            }
+        }
+        let rep = scene.report_for(&mode.cathode, &mode.anode);
+        row.resistance_full_ohm = row
+            .resistance_ohm
+            .map(|r| r * rep.series / (rep.parallel * rep.length_scale));
+        let field = if cfg.fields && row.status != Status::Short {
+            Some(field_of(&net, cfg, atoms)?)
+        } else {
+            None
+        };
+        fields.push(field);
+        timings.solve_s += t4.elapsed().as_secs_f64();
+        result.modes.push(row);
+    }
+    result.timings = timings;
+    Ok((result, fields))
 }
 
 #[cfg(test)]
 mod tests {
-    use super::step_time;
+    use super::{Mode, step_time};
 
     #[test]
     fn step_times_are_exact_where_they_can_be() {
@@ -494,5 +767,18 @@ mod tests {
         assert_eq!(step_time(50000, 2e-5), 1.0);
         assert_eq!(step_time(3, 0.3), 3.0 * 0.3);
         assert_eq!(step_time(0, 1e-5), 0.0);
+    }
+
+    #[test]
+    fn modes_parse() {
+        let m = Mode::parse("electrode:base").unwrap();
+        assert_eq!(
+            (m.cathode.as_str(), m.anode.as_str()),
+            ("electrode", "base")
+        );
+        assert_eq!(m.name(), "electrode:base");
+        for bad in ["electrode", ":base", "a:", "a:b:c"] {
+            assert!(Mode::parse(bad).is_err(), "{bad}");
+        }
     }
 }

@@ -12,9 +12,16 @@ mod frame;
 mod inputs;
 mod row;
 mod run;
+mod vtk;
 
 pub use error::ProcessError;
-pub use frame::{FrameConfig, FrameInput, process_frame};
+pub use frame::{
+    ContactCache, Field, FrameConfig, FrameInput, Mode, ParsedFrame, evaluate, parse_frame,
+};
 pub use inputs::{Inputs, default_scene_path, resolve_inputs};
-pub use row::{CSV_COLUMNS, Row, Status, TIMING_COLUMNS, Timings};
-pub use run::{RunEvent, RunOptions, RunSummary, run};
+pub use row::{
+    CSV_COLUMNS, FRAME_COLUMNS, FrameResult, Layout, MODE_COLUMNS, ModeResult, Status,
+    TIMING_COLUMNS, Table, Timings, fmt_f64,
+};
+pub use run::{RunEvent, RunOptions, RunSummary, Variant, run};
+pub use vtk::VtkSeries;

@@ -3,23 +3,37 @@
 
 use std::io::Write;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 use rca_dump::{DumpSeries, RawFrame};
 use rca_scene::Scene;
 
 use crate::ProcessError;
-use crate::frame::{FrameConfig, FrameInput, process_frame};
+use crate::frame::{ContactCache, FrameConfig, FrameInput, Mode, evaluate, parse_frame};
 use crate::inputs::Inputs;
-use crate::row::{CSV_COLUMNS, TIMING_COLUMNS};
+use crate::row::{Layout, Table};
+use crate::vtk::VtkSeries;
+
+/// One value of a sweep: the scene with one parameter changed.
+#[derive(Clone, Debug)]
+pub struct Variant {
+    /// The parameter's key path in the scene file (`materials.reductant.conductivity`).
+    pub parameter: String,
+    /// Its value.
+    pub value: f64,
+    /// The scene with that value.
+    pub scene: Scene,
+}
 
 /// Options of a run.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
-    /// Surface at 1 V.
-    pub cathode: String,
-    /// Surface at 0 V.
-    pub anode: String,
+    /// Conduction modes, solved in this order on every frame.
+    pub modes: Vec<Mode>,
+    /// Row layout when there are several modes.
+    pub layout: Layout,
     /// Add per-stage timing columns.
     pub timings: bool,
     /// Frames in flight at once (memory is bounded by this many frames).
@@ -29,6 +43,38 @@ pub struct RunOptions {
     pub partition: Option<(usize, usize)>,
     /// Solver options (method, tolerance).
     pub solve: rca_solver::SolveOptions,
+    /// Write ParaView files of every frame and mode into this directory.
+    pub vtk: Option<PathBuf>,
+    /// A sweep: evaluate every frame under each of these scenes instead of the run's scene.
+    pub variants: Vec<Variant>,
+    /// Stop at the first frame that fails, instead of writing an `error` row for it and going
+    /// on.
+    pub fail_fast: bool,
+    /// Skip frames up to and including this timestep (resuming an earlier output).
+    pub after: Option<u64>,
+    /// Write the header line (not when appending to an earlier output).
+    pub header: bool,
+    /// Set from outside (Ctrl-C) to stop after the frames in flight are written.
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            modes: Vec::new(),
+            layout: Layout::Wide,
+            timings: false,
+            batch: 1,
+            partition: None,
+            solve: rca_solver::SolveOptions::default(),
+            vtk: None,
+            variants: Vec::new(),
+            fail_fast: false,
+            after: None,
+            header: true,
+            interrupt: None,
+        }
+    }
 }
 
 /// Progress reported while running.
@@ -50,6 +96,12 @@ pub struct RunSummary {
     pub rows: usize,
     /// Frames skipped (truncated last frame).
     pub skipped: usize,
+    /// Frames that failed (an `error` row each; see the warnings).
+    pub failed: usize,
+    /// The run stopped early on [`RunOptions::interrupt`].
+    pub interrupted: bool,
+    /// Timestep of the last frame written.
+    pub last_timestep: Option<u64>,
 }
 
 /// A local-dump series read in step with the atom frames.
@@ -121,24 +173,76 @@ pub fn run(
     mut out: impl Write,
     on_event: &(dyn Fn(RunEvent) + Sync),
 ) -> Result<RunSummary, ProcessError> {
-    let cathode = scene.surface(&opts.cathode).map_err(ProcessError::Input)?;
-    let anode = scene.surface(&opts.anode).map_err(ProcessError::Input)?;
-    if opts.cathode == opts.anode {
-        return Err(ProcessError::Input(format!(
-            "cathode and anode are both {:?}; name two different surfaces",
-            opts.cathode
-        )));
+    if opts.modes.is_empty() {
+        return Err(ProcessError::Input(
+            "no conduction mode: name a cathode and an anode".to_string(),
+        ));
+    }
+    for m in &opts.modes {
+        scene.surface(&m.cathode).map_err(ProcessError::Input)?;
+        scene.surface(&m.anode).map_err(ProcessError::Input)?;
+        if m.cathode == m.anode {
+            return Err(ProcessError::Input(format!(
+                "cathode and anode are both {:?}; name two different surfaces",
+                m.cathode
+            )));
+        }
+    }
+    if opts.vtk.is_some() && !opts.variants.is_empty() {
+        return Err(ProcessError::Input(
+            "field output (--vtk) is for a run, not a sweep".to_string(),
+        ));
     }
     let cache = rca_solver::SymbolicCache::new();
     let cfg = FrameConfig {
-        scene,
-        cathode,
-        anode,
         pair_layout: inputs.pairs.as_ref().map(|(_, l)| l),
         wall_layout: inputs.walls.as_ref().map(|(_, l)| l),
-        report: scene.report_for(&opts.cathode, &opts.anode),
         solve: opts.solve,
         cache: Some(&cache),
+        fields: opts.vtk.is_some(),
+    };
+    let mode_names: Vec<String> = opts.modes.iter().map(Mode::name).collect();
+    let vtk = opts
+        .vtk
+        .as_ref()
+        .map(|dir| VtkSeries::create(dir, scene, &mode_names))
+        .transpose()?;
+    let table = Table {
+        modes: mode_names,
+        layout: opts.layout,
+        timings: opts.timings,
+        sweep: !opts.variants.is_empty(),
+    };
+    // Everything one frame produces: its lines, and (with --vtk) what was written.
+    let one_frame = |input: &FrameInput| -> Result<(Vec<Vec<String>>, u64), ProcessError> {
+        let parsed = parse_frame(&cfg, input)?;
+        let mut contacts = ContactCache::default();
+        if opts.variants.is_empty() {
+            let (res, fields) = evaluate(&cfg, scene, &opts.modes, &parsed, &mut contacts)?;
+            if let Some(v) = &vtk {
+                v.write_frame(&parsed.atoms, scene, &fields)?;
+            }
+            return Ok((table.lines(&res, None), res.timestep));
+        }
+        let mut lines = Vec::new();
+        for v in &opts.variants {
+            let (res, _) = evaluate(&cfg, &v.scene, &opts.modes, &parsed, &mut contacts).map_err(
+                |e| match e {
+                    ProcessError::Frame {
+                        path,
+                        timestep,
+                        msg,
+                    } => ProcessError::Frame {
+                        path,
+                        timestep,
+                        msg: format!("with {} = {}: {msg}", v.parameter, v.value),
+                    },
+                    e => e,
+                },
+            )?;
+            lines.extend(table.lines(&res, Some((&v.parameter, v.value))));
+        }
+        Ok((lines, parsed.atoms.timestep))
     };
     let mut atoms = DumpSeries::open(inputs.atoms.clone())?;
     let mut pairs = inputs
@@ -152,15 +256,19 @@ pub fn run(
         .map(|(f, _)| LocalStream::open("wall contact", f))
         .transpose()?;
 
-    let mut header: Vec<String> = CSV_COLUMNS.iter().map(|s| s.to_string()).collect();
-    if opts.timings {
-        header.extend(TIMING_COLUMNS.iter().map(|s| s.to_string()));
+    if opts.header {
+        write_line(&mut out, &table.header())?;
     }
-    write_line(&mut out, &header)?;
     out.flush().map_err(ProcessError::Output)?;
+    let keys: Vec<(&str, f64)> = opts
+        .variants
+        .iter()
+        .map(|v| (v.parameter.as_str(), v.value))
+        .collect();
 
     let mut summary = RunSummary::default();
     let mut frame_index = 0usize;
+    let mut vtk_steps: Vec<u64> = Vec::new();
     let batch_size = opts.batch.max(1);
     loop {
         let mut batch: Vec<(FrameInput, bool)> = Vec::with_capacity(batch_size);
@@ -202,7 +310,8 @@ pub fn run(
                     // (the others were read to keep the dumps in step, never parsed).
                     let mine = opts
                         .partition
-                        .is_none_or(|(rank, ranks)| (frame_index - 1) % ranks == rank);
+                        .is_none_or(|(rank, ranks)| (frame_index - 1) % ranks == rank)
+                        && opts.after.is_none_or(|after| raw.timestep > after);
                     if mine {
                         batch.push((
                             FrameInput {
@@ -227,24 +336,46 @@ pub fn run(
                 }
             }
         }
-        let results: Vec<Result<crate::Row, ProcessError>> = batch
+        let results: Vec<Result<(Vec<Vec<String>>, u64), ProcessError>> = batch
             .par_iter()
-            .map(|(input, _)| process_frame(&cfg, input))
+            .map(|(input, _)| one_frame(input))
             .collect();
-        for (res, (_, is_last)) in results.into_iter().zip(&batch) {
+        for (res, (input, is_last)) in results.into_iter().zip(&batch) {
             match res {
-                Ok(row) => {
-                    write_line(&mut out, &row.fields(opts.timings))?;
-                    summary.rows += 1;
-                    on_event(RunEvent::Row {
-                        timestep: row.timestep,
-                    });
+                Ok((lines, timestep)) => {
+                    for l in &lines {
+                        write_line(&mut out, l)?;
+                    }
+                    summary.rows += lines.len();
+                    summary.last_timestep = Some(timestep);
+                    vtk_steps.push(timestep);
+                    on_event(RunEvent::Row { timestep });
                 }
                 Err(ProcessError::Dump(e)) if *is_last && e.is_truncated() => {
                     on_event(RunEvent::Warning(format!(
                         "{e}; skipping this last frame (still being written?)"
                     )));
                     summary.skipped += 1;
+                }
+                Err(e @ (ProcessError::Dump(_) | ProcessError::Frame { .. }))
+                    if !opts.fail_fast =>
+                {
+                    // One bad frame costs its own row only: say what is wrong and go on.
+                    let timestep = input.atoms.timestep;
+                    on_event(RunEvent::Warning(format!(
+                        "{e}; frame written as status=error"
+                    )));
+                    let time_s = scene
+                        .dump
+                        .dt
+                        .map(|dt| crate::frame::step_time(timestep, dt));
+                    let lines = table.error_lines(timestep, time_s, &keys);
+                    for l in &lines {
+                        write_line(&mut out, l)?;
+                    }
+                    summary.rows += lines.len();
+                    summary.failed += 1;
+                    summary.last_timestep = Some(timestep);
                 }
                 Err(e) => {
                     out.flush().map_err(ProcessError::Output)?;
@@ -253,10 +384,21 @@ pub fn run(
             }
         }
         out.flush().map_err(ProcessError::Output)?;
+        if let Some(v) = &vtk {
+            v.write_collections(&vtk_steps)?;
+        }
         if let Some(e) = pending {
             return Err(e);
         }
         if finished || batch.is_empty() {
+            break;
+        }
+        if opts
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst))
+        {
+            summary.interrupted = true;
             break;
         }
     }

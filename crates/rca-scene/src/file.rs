@@ -137,4 +137,7 @@ pub(crate) struct RawNetwork {
     pub electrode_contact: Option<String>,
     pub deep_overlap: Option<String>,
     pub contact_mismatch_tolerance: Option<f64>,
+    pub constriction: Option<String>,
+    #[serde(default)]
+    pub films: BTreeMap<String, f64>,
 }

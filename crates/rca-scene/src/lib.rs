@@ -9,7 +9,9 @@
 mod file;
 mod geometry;
 mod resolved;
+mod sweep;
 
 pub use file::SceneError;
 pub use geometry::{CylinderGeom, ElectrodeGeom, Geometry, PlaneGeom};
 pub use resolved::{DumpSpec, ElectrodeContact, Material, NetworkSpec, Report, Scene, Surface};
+pub use sweep::{SweepSpec, parse_sweep, parse_values};

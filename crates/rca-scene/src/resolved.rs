@@ -86,6 +86,9 @@ pub struct NetworkSpec {
     /// Largest allowed disagreement between a pair dump's `delta` and the overlap from the
     /// atom positions, as a fraction of the smaller radius. Default 1e-3.
     pub contact_mismatch_tolerance: f64,
+    /// Add Holm's constriction resistance to every contact (`constriction = "holm"`; default
+    /// `"none"`, as in the papers).
+    pub holm_constriction: bool,
 }
 
 /// A validated scene.
@@ -106,6 +109,9 @@ pub struct Scene {
     pub report_modes: BTreeMap<(String, String), Report>,
     /// `[network]`.
     pub network: NetworkSpec,
+    /// `[network.films]`: areal film resistivity in Ω·m² of each contact kind that has one —
+    /// `(material, material)` pairs (both orders) and `(material, surface)`.
+    films: BTreeMap<(String, String), f64>,
     type_material: BTreeMap<u32, usize>,
 }
 
@@ -391,6 +397,48 @@ impl Scene {
                 )));
             }
         };
+        let holm_constriction = match raw.network.constriction.as_deref() {
+            None | Some("none") => false,
+            Some("holm") => true,
+            Some(o) => {
+                return Err(invalid(format!(
+                    "network.constriction = {o:?}; expected \"none\" or \"holm\""
+                )));
+            }
+        };
+        let mut films = BTreeMap::new();
+        for (key, &rho) in &raw.network.films {
+            let table = format!("network.films.{key:?}");
+            let Some((a, b)) = key.split_once(':') else {
+                return Err(invalid(format!(
+                    "{table}: name a film as \"MATERIAL:MATERIAL\" or \"MATERIAL:SURFACE\""
+                )));
+            };
+            let is_material = |n: &str| raw.materials.contains_key(n);
+            if !is_material(a) {
+                return Err(invalid(format!("{table}: no material named {a:?}")));
+            }
+            if !is_material(b) && !surfaces.contains_key(b) {
+                return Err(invalid(format!(
+                    "{table}: no material or surface named {b:?}"
+                )));
+            }
+            if !(rho.is_finite() && rho >= 0.0) {
+                return Err(invalid(format!(
+                    "{table} must be a film resistivity ≥ 0 in Ω·m², got {rho}"
+                )));
+            }
+            for k in [
+                (a.to_string(), b.to_string()),
+                (b.to_string(), a.to_string()),
+            ] {
+                if films.insert(k, rho).is_some() && a != b {
+                    return Err(invalid(format!(
+                        "{table}: the film between {a} and {b} is given twice"
+                    )));
+                }
+            }
+        }
         let tol = raw.network.contact_mismatch_tolerance.unwrap_or(1e-3);
         positive(path, "network.contact_mismatch_tolerance", tol)?;
         let d = raw.dump;
@@ -431,7 +479,9 @@ impl Scene {
                 electrode_contact,
                 deep_overlap,
                 contact_mismatch_tolerance: tol,
+                holm_constriction,
             },
+            films,
             type_material,
         })
     }
@@ -445,6 +495,22 @@ impl Scene {
             .or_else(|| self.report_modes.get(&key(anode, cathode)))
             .copied()
             .unwrap_or(self.report)
+    }
+
+    /// Film resistivity in Ω·m² between materials `a` and `b` (indices into
+    /// [`Scene::materials`]), 0 when `[network.films]` gives none.
+    pub fn pair_film(&self, a: usize, b: usize) -> f64 {
+        let key = (
+            self.materials[a].name.clone(),
+            self.materials[b].name.clone(),
+        );
+        self.films.get(&key).copied().unwrap_or(0.0)
+    }
+
+    /// Film resistivity in Ω·m² between material `m` and `surface`, 0 when none is given.
+    pub fn wall_film(&self, m: usize, surface: &Surface) -> f64 {
+        let key = (self.materials[m].name.clone(), surface.name.clone());
+        self.films.get(&key).copied().unwrap_or(0.0)
     }
 
     /// Index into [`Scene::materials`] of an atom type.

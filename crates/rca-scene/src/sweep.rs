@@ -1,0 +1,187 @@
+//! Sweeps: one scene parameter set to a list of values (`rca sweep --set KEY=VALUES`).
+//!
+//! A variant is the scene file with one key replaced, validated exactly as the file itself is,
+//! so a sweep value that would not make a valid scene is rejected the same way.
+
+use std::path::Path;
+
+use crate::{Scene, SceneError};
+
+/// One swept parameter: its full key path and its values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepSpec {
+    /// Key path in the scene file, e.g. `materials.reductant.conductivity`.
+    pub key: String,
+    /// Values, in the order given.
+    pub values: Vec<f64>,
+}
+
+/// Parses `KEY=VALUES`. `KEY` is a full key path (`materials.reductant.conductivity`) or
+/// starts with a material or surface name (`reductant.conductivity`); `VALUES` is a
+/// comma-separated list (`250e6,400e6,1e9`), `A..B:N` (N evenly spaced values from A to B,
+/// both included) or `A..B:N:log` (evenly spaced in log).
+pub fn parse_sweep(scene: &Scene, spec: &str) -> Result<SweepSpec, String> {
+    let (key, values) = spec.split_once('=').ok_or_else(|| {
+        format!("--set {spec:?}: expected KEY=VALUES, e.g. reductant.conductivity=2500..10000:7")
+    })?;
+    let key = key.trim();
+    let first = key.split('.').next().unwrap_or_default();
+    let key = if scene.materials.iter().any(|m| m.name == first) {
+        format!("materials.{key}")
+    } else if scene.surfaces.contains_key(first) {
+        format!("surfaces.{key}")
+    } else {
+        key.to_string()
+    };
+    let values = parse_values(values.trim()).map_err(|e| format!("--set {spec:?}: {e}"))?;
+    Ok(SweepSpec { key, values })
+}
+
+fn number(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{s:?} is not a finite number"))
+    }
+}
+
+/// Parses a value list (see [`parse_sweep`]).
+pub fn parse_values(s: &str) -> Result<Vec<f64>, String> {
+    let Some((a, rest)) = s.split_once("..") else {
+        return s.split(',').map(number).collect();
+    };
+    let mut parts = rest.split(':');
+    let b = number(parts.next().unwrap_or_default())?;
+    let a = number(a)?;
+    let n: usize = parts
+        .next()
+        .ok_or("a range needs a count: A..B:N")?
+        .trim()
+        .parse()
+        .map_err(|_| "the count of A..B:N must be a whole number".to_string())?;
+    let log = match parts.next() {
+        None => false,
+        Some("log") => true,
+        Some(o) => {
+            return Err(format!(
+                "unknown range spacing {o:?}; only \"log\" is known"
+            ));
+        }
+    };
+    if parts.next().is_some() {
+        return Err("expected A..B:N or A..B:N:log".to_string());
+    }
+    if n < 2 {
+        return Err("a range needs at least 2 values".to_string());
+    }
+    if log && !(a > 0.0 && b > 0.0) {
+        return Err("a log range needs positive ends".to_string());
+    }
+    Ok((0..n)
+        .map(|k| {
+            let t = k as f64 / (n - 1) as f64;
+            if k == n - 1 {
+                b
+            } else if log {
+                (a.ln() + t * (b.ln() - a.ln())).exp()
+            } else {
+                a + t * (b - a)
+            }
+        })
+        .collect())
+}
+
+impl Scene {
+    /// The scene of `text` (from `path`) with the key path `key` set to `value`.
+    pub fn parse_with(text: &str, path: &Path, key: &str, value: f64) -> Result<Scene, SceneError> {
+        let parse = |message: String| SceneError::Parse {
+            path: path.to_path_buf(),
+            message,
+        };
+        let mut doc: toml::Table = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
+        let parts: Vec<&str> = key.split('.').collect();
+        let (last, tables) = parts
+            .split_last()
+            .ok_or_else(|| parse("empty key".to_string()))?;
+        let mut table = &mut doc;
+        for (k, part) in tables.iter().enumerate() {
+            let here = parts[..=k].join(".");
+            table = match table.get_mut(*part) {
+                Some(toml::Value::Table(t)) => t,
+                Some(_) => return Err(parse(format!("{here} is not a table"))),
+                None => {
+                    return Err(parse(format!(
+                        "cannot set {key}: the scene has no [{here}]"
+                    )));
+                }
+            };
+        }
+        match table.get(*last) {
+            None | Some(toml::Value::Float(_)) | Some(toml::Value::Integer(_)) => {}
+            Some(_) => return Err(parse(format!("{key} is not a number in the scene"))),
+        }
+        table.insert(last.to_string(), toml::Value::Float(value));
+        let text = toml::to_string(&doc).map_err(|e| parse(e.to_string()))?;
+        Scene::parse(&text, path).map_err(|e| match e {
+            SceneError::Parse { path, message } | SceneError::Invalid { path, message } => {
+                SceneError::Invalid {
+                    path,
+                    message: format!("with {key} = {value}: {message}"),
+                }
+            }
+            e => e,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_lists() {
+        assert_eq!(parse_values("1,2.5,4e3").unwrap(), vec![1.0, 2.5, 4000.0]);
+        assert_eq!(
+            parse_values("2500..10000:4").unwrap(),
+            vec![2500.0, 5000.0, 7500.0, 10000.0]
+        );
+        let l = parse_values("1e2..1e4:3:log").unwrap();
+        assert!((l[1] - 1e3).abs() < 1e-9 && l[2] == 1e4);
+        for bad in [
+            "",
+            "1..2",
+            "1..2:1",
+            "a,b",
+            "1..2:3:lin",
+            "-1..2:3:log",
+            "inf",
+        ] {
+            assert!(parse_values(bad).is_err(), "{bad}");
+        }
+    }
+
+    const SCENE: &str = "[materials.coke]\ntypes = [1]\nconductivity = 5000.0\n\n[surfaces.base]\nplane = { point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }\n";
+
+    #[test]
+    fn variants_are_validated_scenes() {
+        let p = Path::new("scene.toml");
+        let base = Scene::parse(SCENE, p).unwrap();
+        let s = parse_sweep(&base, "coke.conductivity=1,2").unwrap();
+        assert_eq!(s.key, "materials.coke.conductivity");
+        let v = Scene::parse_with(SCENE, p, &s.key, 2.0).unwrap();
+        assert_eq!(v.materials[0].conductivity, Some(2.0));
+        // A value the scene would reject is rejected, naming the setting.
+        let e = Scene::parse_with(SCENE, p, &s.key, -1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("with materials.coke.conductivity = -1"), "{e}");
+        // Unknown tables and keys.
+        assert!(Scene::parse_with(SCENE, p, "materials.ore.conductivity", 1.0).is_err());
+        let e = Scene::parse_with(SCENE, p, "materials.coke.conductivty", 1.0).unwrap_err();
+        assert!(e.to_string().contains("conductivty"), "{e}");
+    }
+}

@@ -1,0 +1,474 @@
+//! `rca process` and `rca sweep`: arguments → run options → the pipeline, with the output
+//! written so that nothing finished is lost (temporary file and rename, `--resume`, Ctrl-C).
+
+#[cfg(feature = "mpi")]
+use std::io::Write;
+use std::io::{BufRead, IsTerminal, Seek};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use rca_process::{
+    Inputs, Layout, Mode, RunEvent, RunOptions, RunSummary, Table, Variant, default_scene_path,
+    resolve_inputs, run,
+};
+use rca_scene::Scene;
+
+/// Exit code of a run that finished but wrote `error` rows for some frames.
+pub const EXIT_FRAMES_FAILED: u8 = 1;
+/// Exit code of a run stopped by Ctrl-C (after writing the frames in flight).
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// What `process` and `sweep` share.
+#[derive(Args)]
+pub struct RunArgs {
+    /// A directory of dumps, one dump file, or a glob (quote it).
+    dumps: String,
+    /// Surface at the higher potential (a [surfaces.NAME] of the scene).
+    #[arg(long, requires = "anode")]
+    cathode: Option<String>,
+    /// Surface at the lower potential.
+    #[arg(long, requires = "cathode")]
+    anode: Option<String>,
+    /// A conduction mode CATHODE:ANODE; repeat for several (each frame is read once and
+    /// solved per mode). Comes after --cathode/--anode when both are given.
+    #[arg(long = "pair", value_name = "CATHODE:ANODE")]
+    pairs: Vec<String>,
+    /// One line per timestep and mode (with a `mode` column) instead of one column group per
+    /// mode.
+    #[arg(long)]
+    long: bool,
+    /// Scene file [default: DUMPS/scene.toml, or next to the file or glob].
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Write the CSV here instead of stdout (through FILE.partial, renamed when the run
+    /// ends — also on an error or Ctrl-C, so the finished rows are kept).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Continue the output file of an interrupted run: keep its complete frames, process only
+    /// later timesteps, append.
+    #[arg(long, requires = "output")]
+    resume: bool,
+    /// Stop at the first frame that fails (default: write it as status=error, warn, go on,
+    /// and exit with code 1 at the end).
+    #[arg(long)]
+    fail_fast: bool,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Add per-stage seconds (parse, contacts, graph, solve) to each row.
+    #[arg(long)]
+    timings: bool,
+    /// No progress bar and no warnings on stderr.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Linear solver: sparse Cholesky, conjugate gradients, or Cholesky unless the factor
+    /// would exceed --max-factor-gib.
+    #[arg(long, value_enum, default_value = "auto")]
+    solver: SolverArg,
+    /// Largest acceptable estimated relative error of a resistance; a frame that cannot be
+    /// solved to it gets status `inaccurate` and no resistance.
+    #[arg(long, default_value_t = 1e-9)]
+    tolerance: f64,
+    /// With --solver auto, use CG when the Cholesky factor of a frame would exceed this, GiB.
+    #[arg(long, default_value_t = 4.0)]
+    max_factor_gib: f64,
+}
+
+/// `rca process`.
+#[derive(Args)]
+pub struct ProcessArgs {
+    #[command(flatten)]
+    run: RunArgs,
+    /// Also write ParaView files (particles with potential and current, contacts as lines
+    /// carrying their current, a .pvd time collection per mode) into this directory.
+    #[arg(long, value_name = "DIR")]
+    vtk: Option<PathBuf>,
+}
+
+/// `rca sweep`.
+#[derive(Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    run: RunArgs,
+    /// KEY=VALUES: a scene parameter and its values, e.g.
+    /// reductant.conductivity=2500..10000:7 or reductant.youngs_modulus=250e6,400e6,1e9.
+    /// Repeat for several parameters (each swept on its own, the others at the scene's
+    /// values). VALUES: a list A,B,C; A..B:N (N values, ends included); A..B:N:log.
+    #[arg(long = "set", value_name = "KEY=VALUES", required = true)]
+    sets: Vec<String>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SolverArg {
+    Auto,
+    Cholesky,
+    Cg,
+}
+
+/// A loaded scene and its text (sweeps re-parse the text with one key changed).
+struct Loaded {
+    path: PathBuf,
+    text: String,
+    scene: Scene,
+}
+
+fn load_scene(a: &RunArgs) -> Result<Loaded> {
+    let path = a
+        .scene
+        .clone()
+        .unwrap_or_else(|| default_scene_path(&a.dumps));
+    if !path.exists() {
+        anyhow::bail!(
+            "{}: scene file not found; pass --scene FILE or put scene.toml beside the dumps",
+            path.display()
+        );
+    }
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let scene = Scene::parse(&text, &path)?;
+    Ok(Loaded { path, text, scene })
+}
+
+fn modes(a: &RunArgs, scene: &Scene) -> Result<Vec<Mode>> {
+    let mut modes = Vec::new();
+    if let (Some(c), Some(an)) = (&a.cathode, &a.anode) {
+        modes.push(Mode {
+            cathode: c.clone(),
+            anode: an.clone(),
+        });
+    }
+    for p in &a.pairs {
+        modes.push(Mode::parse(p).map_err(anyhow::Error::msg)?);
+    }
+    if modes.is_empty() {
+        anyhow::bail!(
+            "name a conduction mode: --cathode NAME --anode NAME, or --pair CATHODE:ANODE"
+        );
+    }
+    for (k, m) in modes.iter().enumerate() {
+        scene.surface(&m.cathode).map_err(anyhow::Error::msg)?;
+        scene.surface(&m.anode).map_err(anyhow::Error::msg)?;
+        if modes[..k].contains(m) {
+            anyhow::bail!("the mode {} is given twice", m.name());
+        }
+    }
+    Ok(modes)
+}
+
+fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize) -> Result<RunOptions> {
+    if !(a.tolerance.is_finite() && a.tolerance > 0.0) {
+        anyhow::bail!("--tolerance must be positive, got {}", a.tolerance);
+    }
+    if !(a.max_factor_gib.is_finite() && a.max_factor_gib > 0.0) {
+        anyhow::bail!(
+            "--max-factor-gib must be positive, got {}",
+            a.max_factor_gib
+        );
+    }
+    Ok(RunOptions {
+        modes,
+        layout: if a.long { Layout::Long } else { Layout::Wide },
+        timings: a.timings,
+        batch: 2 * threads,
+        solve: rca_solver::SolveOptions {
+            method: match a.solver {
+                SolverArg::Auto => rca_solver::Method::Auto,
+                SolverArg::Cholesky => rca_solver::Method::Cholesky,
+                SolverArg::Cg => rca_solver::Method::Cg,
+            },
+            tolerance: a.tolerance,
+            max_factor_bytes: (a.max_factor_gib * (1u64 << 30) as f64) as usize,
+            ..Default::default()
+        },
+        fail_fast: a.fail_fast,
+        ..RunOptions::default()
+    })
+}
+
+/// `rca process`.
+pub fn process(args: ProcessArgs) -> Result<ExitCode> {
+    let loaded = load_scene(&args.run)?;
+    let modes = modes(&args.run, &loaded.scene)?;
+    execute(&args.run, &loaded, modes, Vec::new(), args.vtk)
+}
+
+/// `rca sweep`.
+pub fn sweep(args: SweepArgs) -> Result<ExitCode> {
+    let loaded = load_scene(&args.run)?;
+    let modes = modes(&args.run, &loaded.scene)?;
+    let mut variants = Vec::new();
+    for spec in &args.sets {
+        let s = rca_scene::parse_sweep(&loaded.scene, spec).map_err(anyhow::Error::msg)?;
+        for &value in &s.values {
+            let scene = Scene::parse_with(&loaded.text, &loaded.path, &s.key, value)?;
+            variants.push(Variant {
+                parameter: s.key.clone(),
+                value,
+                scene,
+            });
+        }
+    }
+    execute(&args.run, &loaded, modes, variants, None)
+}
+
+/// How far an earlier output got: its complete length in bytes and last complete timestep.
+fn resume_point(
+    path: &Path,
+    header: &[String],
+    lines_per_frame: usize,
+) -> Result<Option<(u64, u64)>> {
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("--resume: opening {}", path.display()))?;
+    let mut reader = std::io::BufReader::new(file);
+    let mut line = String::new();
+    let mut offset = 0u64;
+    let n = reader
+        .read_line(&mut line)
+        .with_context(|| format!("reading {}", path.display()))?;
+    if n == 0 || !line.ends_with('\n') {
+        return Ok(None); // nothing usable yet: start afresh
+    }
+    if line.trim_end() != header.join(",") {
+        anyhow::bail!(
+            "--resume: {} has a different header (another layout, modes or sweep?):\n  found    {}\n  expected {}",
+            path.display(),
+            line.trim_end(),
+            header.join(",")
+        );
+    }
+    offset += n as u64;
+    // Complete frames: groups of `lines_per_frame` whole lines with the same timestep.
+    let mut good = (offset, None::<u64>);
+    let mut group: (Option<u64>, usize, u64) = (None, 0, offset);
+    loop {
+        line.clear();
+        let n = reader
+            .read_line(&mut line)
+            .with_context(|| format!("reading {}", path.display()))?;
+        if n == 0 || !line.ends_with('\n') {
+            break; // end, or a line cut short by the interruption
+        }
+        let step: u64 = line
+            .split(',')
+            .next()
+            .and_then(|s| s.parse().ok())
+            .with_context(|| {
+                format!(
+                    "--resume: {}: a line does not start with a timestep: {line:?}",
+                    path.display()
+                )
+            })?;
+        offset += n as u64;
+        if group.0 != Some(step) {
+            group = (Some(step), 0, offset - n as u64);
+        }
+        group.1 += 1;
+        if group.1 == lines_per_frame {
+            good = (offset, Some(step));
+        }
+    }
+    Ok(good.1.map(|step| (good.0, step)))
+}
+
+fn execute(
+    a: &RunArgs,
+    loaded: &Loaded,
+    modes: Vec<Mode>,
+    variants: Vec<Variant>,
+    vtk: Option<PathBuf>,
+) -> Result<ExitCode> {
+    let scene = &loaded.scene;
+    let inputs: Inputs = resolve_inputs(&a.dumps, scene)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+        .context("starting worker threads")?;
+    let mut opts = options(a, modes, pool.current_num_threads())?;
+    let lines_per_frame = if a.long { opts.modes.len() } else { 1 } * variants.len().max(1);
+    let table = Table {
+        modes: opts.modes.iter().map(Mode::name).collect(),
+        layout: opts.layout,
+        timings: opts.timings,
+        sweep: !variants.is_empty(),
+    };
+    opts.variants = variants;
+    opts.vtk = vtk;
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        // First Ctrl-C: finish the frames in flight, write them, stop. Second: stop now.
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::SeqCst) {
+                std::process::exit(i32::from(EXIT_INTERRUPTED));
+            }
+        });
+    }
+    opts.interrupt = Some(interrupt);
+
+    #[cfg(feature = "mpi")]
+    let mpi_world = crate::mpi_run::World::init();
+    #[cfg(feature = "mpi")]
+    if let Some(w) = &mpi_world {
+        if a.resume || opts.vtk.is_some() {
+            anyhow::bail!(
+                "--resume and --vtk are not supported under MPI yet; run them in one process"
+            );
+        }
+        opts.partition = Some((w.rank, w.size));
+    }
+
+    let bar = if !a.quiet && std::io::stderr().is_terminal() {
+        let b = ProgressBar::new_spinner();
+        b.set_style(
+            ProgressStyle::with_template("{spinner} {pos} frames, {per_sec}, {elapsed} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let quiet = a.quiet;
+    let on_event = |ev: RunEvent| match ev {
+        RunEvent::Row { timestep } => {
+            if let Some(b) = &bar {
+                b.inc(1);
+                b.set_message(format!("timestep {timestep}"));
+            }
+        }
+        RunEvent::Warning(w) => {
+            if !quiet {
+                match &bar {
+                    Some(b) => b.println(format!("warning: {w}")),
+                    None => eprintln!("warning: {w}"),
+                }
+            }
+        }
+    };
+
+    #[cfg(feature = "mpi")]
+    if let Some(world) = &mpi_world {
+        // Each rank keeps its rows in memory; rank 0 merges and writes them.
+        let mut mine = Vec::new();
+        let result = pool.install(|| run(scene, &inputs, &opts, &mut mine, &on_event));
+        if let Some(b) = &bar {
+            b.finish_and_clear();
+        }
+        if let Some((csv, all_ok)) = world.gather_rows(mine, result.is_ok())? {
+            match &a.output {
+                Some(path) => std::fs::write(path, &csv)
+                    .with_context(|| format!("writing {}", path.display()))?,
+                None => std::io::stdout()
+                    .write_all(&csv)
+                    .context("writing the CSV")?,
+            }
+            if !all_ok && result.is_ok() {
+                anyhow::bail!("another MPI rank failed (its error is printed above)");
+            }
+        }
+        return outcome(result?, quiet);
+    }
+
+    let result: Result<RunSummary> = match &a.output {
+        None => pool
+            .install(|| {
+                run(
+                    scene,
+                    &inputs,
+                    &opts,
+                    std::io::BufWriter::new(std::io::stdout()),
+                    &on_event,
+                )
+            })
+            .map_err(Into::into),
+        Some(path) if a.resume && path.exists() => {
+            let header = table.header();
+            let point = resume_point(path, &header, lines_per_frame)?;
+            let mut file = std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .open(path)
+                .with_context(|| format!("opening {}", path.display()))?;
+            match point {
+                Some((len, step)) => {
+                    // Drop whatever follows the last complete frame, then append.
+                    file.set_len(len)
+                        .with_context(|| format!("truncating {}", path.display()))?;
+                    file.seek(std::io::SeekFrom::End(0))?;
+                    opts.after = Some(step);
+                    opts.header = false;
+                    if !quiet {
+                        eprintln!("resuming {} after timestep {step}", path.display());
+                    }
+                }
+                None => file.set_len(0)?,
+            }
+            pool.install(|| {
+                run(
+                    scene,
+                    &inputs,
+                    &opts,
+                    std::io::BufWriter::new(file),
+                    &on_event,
+                )
+            })
+            .map_err(Into::into)
+        }
+        Some(path) => {
+            let mut tmp = path.as_os_str().to_owned();
+            tmp.push(".partial");
+            let tmp = PathBuf::from(tmp);
+            let file = std::fs::File::create(&tmp)
+                .with_context(|| format!("creating {}", tmp.display()))?;
+            let result = pool.install(|| {
+                run(
+                    scene,
+                    &inputs,
+                    &opts,
+                    std::io::BufWriter::new(file),
+                    &on_event,
+                )
+            });
+            // The partial file is a valid CSV of the finished frames, whatever happened.
+            std::fs::rename(&tmp, path)
+                .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+            result.map_err(Into::into)
+        }
+    };
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    outcome(result?, quiet)
+}
+
+fn outcome(summary: RunSummary, quiet: bool) -> Result<ExitCode> {
+    if !quiet && (summary.skipped > 0 || summary.failed > 0 || summary.interrupted) {
+        eprintln!(
+            "{} rows written, {} frame(s) skipped, {} failed{}",
+            summary.rows,
+            summary.skipped,
+            summary.failed,
+            if summary.interrupted {
+                format!(
+                    "; interrupted after timestep {} (rerun with -o FILE --resume to continue)",
+                    summary
+                        .last_timestep
+                        .map_or("-".to_string(), |t| t.to_string())
+                )
+            } else {
+                String::new()
+            }
+        );
+    }
+    Ok(if summary.interrupted {
+        ExitCode::from(EXIT_INTERRUPTED)
+    } else if summary.failed > 0 {
+        ExitCode::from(EXIT_FRAMES_FAILED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
