@@ -10,4 +10,7 @@ mod dem;
 mod extreme;
 mod liggghts;
 mod liggghts_fix;
+mod modes;
 mod random_packing;
+mod reliability;
+mod vtk;

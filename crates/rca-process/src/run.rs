@@ -87,6 +87,9 @@ pub enum RunEvent {
     },
     /// Something the user should know; the run goes on.
     Warning(String),
+    /// The last frame was skipped as still being written (truncated, or its dump ends
+    /// without a newline); when following a run, it is read again on the next poll.
+    SkippedLast(String),
 }
 
 /// What a finished run did.
@@ -305,6 +308,23 @@ pub fn run(
                     break;
                 }
                 Ok((Ok(p), Ok(w))) => {
+                    // The last frame of a file still being written can have all its rows but
+                    // its last line cut short (a number with digits missing): a frame counts
+                    // only when its file has the newline that ends it.
+                    let unfinished = |f: &RawFrame| f.last_in_file && !f.bytes.ends_with(b"\n");
+                    if is_last
+                        && (unfinished(&raw)
+                            || p.as_ref().is_some_and(unfinished)
+                            || w.as_ref().is_some_and(unfinished))
+                    {
+                        on_event(RunEvent::SkippedLast(format!(
+                            "{}: timestep {}: the dump ends without a newline; skipping this last frame (still being written?)",
+                            raw.path.display(),
+                            raw.timestep
+                        )));
+                        summary.skipped += 1;
+                        break;
+                    }
                     frame_index += 1;
                     // With a partition, this process handles every `ranks`-th frame only
                     // (the others were read to keep the dumps in step, never parsed).
@@ -325,7 +345,7 @@ pub fn run(
                 }
                 Ok((Err(missing), _)) | Ok((_, Err(missing))) => {
                     if is_last {
-                        on_event(RunEvent::Warning(format!(
+                        on_event(RunEvent::SkippedLast(format!(
                             "{missing}; skipping this last frame (still being written?)"
                         )));
                         summary.skipped += 1;
@@ -352,7 +372,7 @@ pub fn run(
                     on_event(RunEvent::Row { timestep });
                 }
                 Err(ProcessError::Dump(e)) if *is_last && e.is_truncated() => {
-                    on_event(RunEvent::Warning(format!(
+                    on_event(RunEvent::SkippedLast(format!(
                         "{e}; skipping this last frame (still being written?)"
                     )));
                     summary.skipped += 1;

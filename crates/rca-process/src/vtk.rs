@@ -289,7 +289,7 @@ impl VtkSeries {
                 );
                 for &t in timesteps {
                     let time = match self.dt {
-                        Some(dt) => fmt_f64(t as f64 * dt),
+                        Some(dt) => fmt_f64(crate::frame::step_time(t, dt)),
                         None => t.to_string(),
                     };
                     let _ = writeln!(

@@ -4,6 +4,7 @@
 #[cfg(feature = "mpi")]
 mod mpi_run;
 mod process_cmd;
+mod report_cmd;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -30,6 +31,12 @@ enum Command {
     Process(process_cmd::ProcessArgs),
     /// Resistance of every frame for each value of one or more scene parameters (long CSV).
     Sweep(process_cmd::SweepArgs),
+    /// Window statistics (n, mean, sd, min, max) of every numeric column of an `rca process`
+    /// or `rca sweep` CSV, per mode (and swept value), as CSV.
+    Summary(report_cmd::SummaryArgs),
+    /// Plot an `rca process` or `rca sweep` CSV as PNG or SVG: resistance against time with
+    /// the window mean ± sd, or a sweep's window means against the swept value.
+    Plot(report_cmd::PlotArgs),
     /// Write the furnace sector geometry: STL meshes, LIGGGHTS deck variables and scene.toml.
     Furnace(FurnaceArgs),
     /// Run the native DEM reference on a scene written by `rca furnace`, writing
@@ -146,6 +153,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Process(a) => process_cmd::process(a),
         Command::Sweep(a) => process_cmd::sweep(a),
+        Command::Summary(a) => report_cmd::summary(a).map(|()| ExitCode::SUCCESS),
+        Command::Plot(a) => report_cmd::plot(a).map(|()| ExitCode::SUCCESS),
         Command::Furnace(a) => furnace(a).map(|()| ExitCode::SUCCESS),
         Command::Dem(a) => rca_dem::cli::main(a).map(|()| ExitCode::SUCCESS),
     };

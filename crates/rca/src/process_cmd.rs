@@ -1,9 +1,7 @@
 //! `rca process` and `rca sweep`: arguments → run options → the pipeline, with the output
 //! written so that nothing finished is lost (temporary file and rename, `--resume`, Ctrl-C).
 
-#[cfg(feature = "mpi")]
-use std::io::Write;
-use std::io::{BufRead, IsTerminal, Seek};
+use std::io::{BufRead, IsTerminal, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -57,6 +55,17 @@ pub struct RunArgs {
     /// and exit with code 1 at the end).
     #[arg(long)]
     fail_fast: bool,
+    /// Keep reading new frames as the simulation writes them (new files, frames appended to
+    /// a file), until Ctrl-C or --idle-exit. A frame is read only once complete. With -o, rows
+    /// go straight into FILE as frames finish.
+    #[arg(long)]
+    follow: bool,
+    /// With --follow: seconds between looks for new frames.
+    #[arg(long, default_value_t = 2.0, value_name = "SECONDS")]
+    poll: f64,
+    /// With --follow: stop after this many seconds without a new frame.
+    #[arg(long, value_name = "SECONDS", requires = "follow")]
+    idle_exit: Option<f64>,
     /// Worker threads [default: all cores].
     #[arg(long)]
     threads: Option<usize>,
@@ -160,7 +169,7 @@ fn modes(a: &RunArgs, scene: &Scene) -> Result<Vec<Mode>> {
     Ok(modes)
 }
 
-fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize) -> Result<RunOptions> {
+fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize, sweep: bool) -> Result<RunOptions> {
     if !(a.tolerance.is_finite() && a.tolerance > 0.0) {
         anyhow::bail!("--tolerance must be positive, got {}", a.tolerance);
     }
@@ -172,7 +181,11 @@ fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize) -> Result<RunOptions> 
     }
     Ok(RunOptions {
         modes,
-        layout: if a.long { Layout::Long } else { Layout::Wide },
+        layout: if a.long || sweep {
+            Layout::Long
+        } else {
+            Layout::Wide
+        },
         timings: a.timings,
         batch: 2 * threads,
         solve: rca_solver::SolveOptions {
@@ -288,8 +301,13 @@ fn execute(
         .num_threads(a.threads.unwrap_or(0))
         .build()
         .context("starting worker threads")?;
-    let mut opts = options(a, modes, pool.current_num_threads())?;
-    let lines_per_frame = if a.long { opts.modes.len() } else { 1 } * variants.len().max(1);
+    let sweep = !variants.is_empty();
+    let mut opts = options(a, modes, pool.current_num_threads(), sweep)?;
+    let lines_per_frame = if opts.layout == Layout::Long {
+        opts.modes.len()
+    } else {
+        1
+    } * variants.len().max(1);
     let table = Table {
         modes: opts.modes.iter().map(Mode::name).collect(),
         layout: opts.layout,
@@ -333,6 +351,7 @@ fn execute(
         None
     };
     let quiet = a.quiet;
+    let following = a.follow;
     let on_event = |ev: RunEvent| match ev {
         RunEvent::Row { timestep } => {
             if let Some(b) = &bar {
@@ -340,7 +359,9 @@ fn execute(
                 b.set_message(format!("timestep {timestep}"));
             }
         }
-        RunEvent::Warning(w) => {
+        // Following a run, the frame being written is skipped on every poll: not news.
+        RunEvent::SkippedLast(_) if following => {}
+        RunEvent::Warning(w) | RunEvent::SkippedLast(w) => {
             if !quiet {
                 match &bar {
                     Some(b) => b.println(format!("warning: {w}")),
@@ -373,21 +394,12 @@ fn execute(
         return outcome(result?, quiet);
     }
 
-    let result: Result<RunSummary> = match &a.output {
-        None => pool
-            .install(|| {
-                run(
-                    scene,
-                    &inputs,
-                    &opts,
-                    std::io::BufWriter::new(std::io::stdout()),
-                    &on_event,
-                )
-            })
-            .map_err(Into::into),
+    // Where rows go, and what to do with the file at the end.
+    let mut rename: Option<(PathBuf, PathBuf)> = None;
+    let mut out: Box<dyn Write + Send> = match &a.output {
+        None => Box::new(std::io::stdout()),
         Some(path) if a.resume && path.exists() => {
-            let header = table.header();
-            let point = resume_point(path, &header, lines_per_frame)?;
+            let point = resume_point(path, &table.header(), lines_per_frame)?;
             let mut file = std::fs::OpenOptions::new()
                 .read(true)
                 .write(true)
@@ -407,42 +419,93 @@ fn execute(
                 }
                 None => file.set_len(0)?,
             }
-            pool.install(|| {
-                run(
-                    scene,
-                    &inputs,
-                    &opts,
-                    std::io::BufWriter::new(file),
-                    &on_event,
-                )
-            })
-            .map_err(Into::into)
+            Box::new(file)
         }
+        Some(path) if a.follow => Box::new(
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
+        ),
         Some(path) => {
             let mut tmp = path.as_os_str().to_owned();
             tmp.push(".partial");
             let tmp = PathBuf::from(tmp);
             let file = std::fs::File::create(&tmp)
                 .with_context(|| format!("creating {}", tmp.display()))?;
-            let result = pool.install(|| {
-                run(
-                    scene,
-                    &inputs,
-                    &opts,
-                    std::io::BufWriter::new(file),
-                    &on_event,
-                )
-            });
-            // The partial file is a valid CSV of the finished frames, whatever happened.
-            std::fs::rename(&tmp, path)
-                .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-            result.map_err(Into::into)
+            rename = Some((tmp, path.clone()));
+            Box::new(file)
         }
     };
+    let mut out = std::io::BufWriter::new(&mut out);
+    let result: Result<RunSummary> = if a.follow {
+        follow(a, scene, &mut opts, &pool, &on_event, &mut out)
+    } else {
+        pool.install(|| run(scene, &inputs, &opts, &mut out, &on_event))
+            .map_err(Into::into)
+    };
+    drop(out);
+    if let Some((tmp, path)) = rename {
+        // The partial file is a valid CSV of the finished frames, whatever happened.
+        std::fs::rename(&tmp, &path)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+    }
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     outcome(result?, quiet)
+}
+
+/// `--follow`: run over whatever complete frames exist, then poll for more.
+fn follow(
+    a: &RunArgs,
+    scene: &Scene,
+    opts: &mut RunOptions,
+    pool: &rayon::ThreadPool,
+    on_event: &(dyn Fn(RunEvent) + Sync),
+    out: &mut (dyn Write + Send),
+) -> Result<RunSummary> {
+    if !(a.poll.is_finite() && a.poll > 0.0) {
+        anyhow::bail!("--poll must be positive, got {}", a.poll);
+    }
+    let stop = opts.interrupt.clone();
+    let stopped = || stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+    let mut total = RunSummary::default();
+    let mut last_new = std::time::Instant::now();
+    loop {
+        // Files appear as the simulation writes them: look again every time.
+        match resolve_inputs(&a.dumps, scene) {
+            Ok(inputs) => {
+                let s = pool.install(|| run(scene, &inputs, opts, &mut *out, on_event))?;
+                opts.header = false;
+                total.rows += s.rows;
+                total.failed += s.failed;
+                if let Some(t) = s.last_timestep {
+                    opts.after = Some(t);
+                    total.last_timestep = Some(t);
+                    last_new = std::time::Instant::now();
+                }
+                if s.interrupted {
+                    total.interrupted = true;
+                    return Ok(total);
+                }
+            }
+            // No dump yet (an empty directory, a glob matching nothing): wait for one.
+            Err(rca_process::ProcessError::Input(_)) => {}
+            Err(e) => return Err(e.into()),
+        }
+        out.flush()?;
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs_f64(a.poll);
+        while std::time::Instant::now() < deadline {
+            if stopped() {
+                total.interrupted = true;
+                return Ok(total);
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        if a.idle_exit
+            .is_some_and(|t| last_new.elapsed().as_secs_f64() >= t)
+        {
+            return Ok(total);
+        }
+    }
 }
 
 fn outcome(summary: RunSummary, quiet: bool) -> Result<ExitCode> {

@@ -1,0 +1,313 @@
+//! No lost work: bad frames cost their own row, `-o` goes through a temporary file, `--resume`
+//! continues an interrupted output exactly, `--follow` reads frames as they are written and
+//! never a half-written one, Ctrl-C leaves a valid CSV.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Stdio};
+use std::sync::mpsc::{Receiver, channel};
+use std::time::Duration;
+
+use crate::common::*;
+
+fn edit_line(path: &Path, line: usize, from: &str, to: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    assert!(lines[line - 1].contains(from));
+    lines[line - 1] = lines[line - 1].replacen(from, to, 1);
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+#[test]
+fn a_bad_frame_costs_its_own_row_only() {
+    let dir = copy_fixture("liggghts_small");
+    let f = dir.path().join("atoms_50500.liggghts");
+    let line20 = std::fs::read_to_string(&f)
+        .unwrap()
+        .lines()
+        .nth(19)
+        .unwrap()
+        .to_string();
+    let x = line20.split(' ').nth(2).unwrap().to_string();
+    edit_line(&f, 20, &x, "0.0.1");
+    let d = dir.path().to_str().unwrap();
+    let r = run(&["process", d, "--cathode", "electrode", "--anode", "base"]);
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("atoms_50500.liggghts:20: expected x (a finite number), found \"0.0.1\"; frame written as status=error"),
+        "{}",
+        r.stderr
+    );
+    assert!(
+        r.stderr
+            .contains("3 rows written, 0 frame(s) skipped, 1 failed"),
+        "{}",
+        r.stderr
+    );
+    let rows = r.rows();
+    let status: Vec<&str> = rows.iter().map(|r| r["status"].as_str()).collect();
+    assert_eq!(status, ["ok", "error", "ok"]);
+    assert_eq!(rows[1]["timestep"], "50500");
+    assert_eq!(rows[1]["resistance_ohm"], "");
+    // The good frames are those of a clean run.
+    let clean = run(&[
+        "process",
+        fixture("liggghts_small").to_str().unwrap(),
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+    ])
+    .rows();
+    assert_eq!(rows[0], clean[0]);
+    assert_eq!(rows[2], clean[2]);
+
+    // --fail-fast stops there, and -o keeps the row before it (no .partial left behind).
+    let out = dir.path().join("out.csv");
+    let r = run(&[
+        "process",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "--fail-fast",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2);
+    assert_eq!(parse_csv(&std::fs::read_to_string(&out).unwrap()).len(), 1);
+    assert!(!dir.path().join("out.csv.partial").exists());
+}
+
+#[test]
+fn resume_continues_an_interrupted_output_exactly() {
+    let d = fixture("liggghts_furnace_tiny");
+    let d = d.to_str().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r.csv");
+    let o = out.to_str().unwrap();
+    let args = [
+        "process",
+        d,
+        "--pair",
+        "electrode:base",
+        "--pair",
+        "electrode:symmetry",
+        "--long",
+        "--quiet",
+        "-o",
+        o,
+    ];
+    let r = run(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let full = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = full.lines().collect();
+    assert_eq!(lines.len(), 1 + 3 * 2);
+    // Cut after: the header; one whole frame; a frame and a half (one of its two mode lines);
+    // mid-line. Each resumes to the same file, byte for byte.
+    let upto = |n: usize| {
+        lines[..n]
+            .iter()
+            .map(|l| format!("{l}\n"))
+            .collect::<String>()
+    };
+    for cut in [
+        upto(1),
+        upto(3),
+        upto(4),
+        format!("{}{}", upto(5), &lines[5][..20]),
+        String::new(),
+    ] {
+        std::fs::write(&out, &cut).unwrap();
+        let mut resume = args.to_vec();
+        resume.push("--resume");
+        let r = run(&resume);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        assert_eq!(
+            std::fs::read_to_string(&out).unwrap(),
+            full,
+            "after cut {cut:?}"
+        );
+    }
+    // A different layout is not resumed into the same file.
+    std::fs::write(&out, upto(3)).unwrap();
+    let r = run(&[
+        "process",
+        d,
+        "--pair",
+        "electrode:base",
+        "-o",
+        o,
+        "--resume",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("different header"), "{}", r.stderr);
+}
+
+/// Runs rca with stdout read line by line on a thread.
+fn spawn(args: &[&str]) -> (Child, Receiver<String>) {
+    let mut child = rca()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let (tx, rx) = channel();
+    std::thread::spawn(move || {
+        for l in BufReader::new(stdout).lines() {
+            if tx.send(l.unwrap()).is_err() {
+                break;
+            }
+        }
+    });
+    (child, rx)
+}
+
+fn next_line(rx: &Receiver<String>) -> String {
+    rx.recv_timeout(Duration::from_secs(20))
+        .expect("no output line within 20 s")
+}
+
+fn two_sphere_frame(step: u64, lift: f64) -> String {
+    let r = 0.01;
+    atoms_frame(
+        step,
+        &[
+            P {
+                id: 1,
+                kind: 1,
+                pos: [0.0, 0.0, r - 2e-4],
+                r,
+            },
+            P {
+                id: 2,
+                kind: 1,
+                pos: [0.0, 0.0, 3.0 * r - 2e-4 - 1e-4 - lift],
+                r,
+            },
+        ],
+    )
+}
+
+#[test]
+fn follow_reads_frames_as_they_come_and_ctrl_c_leaves_a_valid_csv() {
+    let r = 0.01;
+    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
+    let dir = scratch(
+        &plane_scene(ONE_MATERIAL, 0.0, top, ""),
+        &[two_sphere_frame(0, 0.0)],
+    );
+    let d = dir.path().to_str().unwrap();
+    let (mut child, rx) = spawn(&[
+        "process",
+        d,
+        "--cathode",
+        "bottom",
+        "--anode",
+        "top",
+        "--follow",
+        "--poll",
+        "0.05",
+    ]);
+    assert!(next_line(&rx).starts_with("timestep,"));
+    assert!(next_line(&rx).starts_with("0,"));
+    // A frame being written: all its rows but the last line cut short. Never read.
+    let frame1 = two_sphere_frame(1, 1e-5);
+    let f1 = dir.path().join("dump_1.liggghts");
+    std::fs::write(&f1, &frame1[..frame1.len() - 5]).unwrap();
+    assert!(
+        rx.recv_timeout(Duration::from_millis(600)).is_err(),
+        "a half-written frame was read"
+    );
+    std::fs::write(&f1, &frame1).unwrap();
+    let row1 = next_line(&rx);
+    assert!(row1.starts_with("1,"), "{row1}");
+    // Frames appended to an existing file are picked up too.
+    std::fs::write(
+        dir.path().join("dump_2.liggghts"),
+        two_sphere_frame(2, 2e-5) + &two_sphere_frame(3, 3e-5),
+    )
+    .unwrap();
+    assert!(next_line(&rx).starts_with("2,"));
+    assert!(next_line(&rx).starts_with("3,"));
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let exit = child.wait().unwrap();
+    assert_eq!(exit.code(), Some(130));
+    assert!(
+        rx.recv_timeout(Duration::from_secs(5)).is_err(),
+        "nothing after the last row"
+    );
+    // The rows: each frame once, the resistance rising as the spheres overlap less.
+    let p = dir.path().join("check.csv");
+    let r = run(&[
+        "process",
+        d,
+        "--cathode",
+        "bottom",
+        "--anode",
+        "top",
+        "-o",
+        p.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let rows = parse_csv(&std::fs::read_to_string(&p).unwrap());
+    assert_eq!(rows.len(), 4);
+    assert_eq!(rows[1]["resistance_ohm"], row1.split(',').nth(2).unwrap());
+}
+
+#[test]
+fn follow_with_idle_exit_into_a_file() {
+    let r = 0.01;
+    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
+    let dir = scratch(
+        &plane_scene(ONE_MATERIAL, 0.0, top, ""),
+        &[two_sphere_frame(0, 0.0)],
+    );
+    let d = dir.path().to_str().unwrap();
+    let out = dir.path().join("live.csv");
+    let mut child = rca()
+        .args([
+            "process",
+            d,
+            "--cathode",
+            "bottom",
+            "--anode",
+            "top",
+            "--follow",
+            "--poll",
+            "0.05",
+            "--idle-exit",
+            "1.5",
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .spawn()
+        .unwrap();
+    // Rows reach the file while the run goes on.
+    let mut seen = 0;
+    for _ in 0..200 {
+        seen = std::fs::read_to_string(&out).map_or(0, |t| t.lines().count());
+        if seen == 2 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(25));
+    }
+    assert_eq!(seen, 2, "header and the first row while following");
+    std::fs::write(
+        dir.path().join("dump_1.liggghts"),
+        two_sphere_frame(5, 1e-5),
+    )
+    .unwrap();
+    let exit = child.wait().unwrap();
+    assert_eq!(exit.code(), Some(0));
+    let rows = parse_csv(&std::fs::read_to_string(&out).unwrap());
+    let steps: Vec<&str> = rows.iter().map(|r| r["timestep"].as_str()).collect();
+    assert_eq!(steps, ["0", "5"]);
+}
