@@ -67,7 +67,8 @@ fn truncated_last_frame_is_skipped_with_a_warning() {
     assert!(
         r.stderr.contains("warning: ")
             && r.stderr.contains("atoms_51000.liggghts")
-            && r.stderr.contains("skipping this last frame (still being written?)"),
+            && r.stderr
+                .contains("skipping this last frame (still being written?)"),
         "{}",
         r.stderr
     );

@@ -1,0 +1,534 @@
+//! Reading the CSVs of `rca process` (single mode, wide or long multi-mode) and `rca sweep`
+//! into one normalised form: a list of records, each one timestep of one group (mode, or
+//! parameter value and mode), with a value per numeric column.
+//!
+//! A wide file becomes one record per line and mode: the mode's `M/…` columns plus the
+//! common columns (`n_particles`, …), so a wide and a long file of the same run give the
+//! same table.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use crate::ReportError;
+use crate::csv::{numbered_lines, split_line};
+
+/// Which of rca's layouts a file has, detected from its header.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// One mode: `timestep,time_s,resistance_ohm,…` (`rca process` with one mode).
+    Single,
+    /// Several modes side by side: common columns, then `CATHODE:ANODE/column` per mode.
+    Wide,
+    /// One row per timestep and mode: `timestep,time_s,mode,resistance_ohm,…`.
+    Long,
+    /// `rca sweep`: `timestep,time_s,parameter,value,mode,…` (long) or
+    /// `timestep,time_s,parameter,value,…,CATHODE:ANODE/column,…` (wide).
+    Sweep,
+}
+
+/// What the rows of one group share. Fields the format does not have are `None`.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct GroupKey {
+    /// Swept parameter, e.g. `materials.reductant.conductivity` (sweep only).
+    pub parameter: Option<String>,
+    /// Its value as written in the file (sweep only).
+    pub value: Option<String>,
+    /// `cathode:anode` (wide, long and sweep).
+    pub mode: Option<String>,
+}
+
+/// One group of records.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    /// The key fields.
+    pub key: GroupKey,
+    /// `key.value` as a number (sweep only).
+    pub value: Option<f64>,
+}
+
+impl Group {
+    /// Short label for legends: the mode, else `all`.
+    pub fn mode_label(&self) -> &str {
+        self.key.mode.as_deref().unwrap_or("all")
+    }
+}
+
+/// One timestep of one group.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    /// 1-based line of the file it came from.
+    pub line: usize,
+    /// DEM step.
+    pub timestep: u64,
+    /// Time in s, when the file has it.
+    pub time_s: Option<f64>,
+    /// Index into [`Table::groups`].
+    pub group: usize,
+    /// One entry per [`Table::columns`]: `None` if this group has no such column, `Some(NaN)`
+    /// for an empty field, otherwise the number (possibly `inf`).
+    pub values: Vec<Option<f64>>,
+    /// The `status` field (`ok`, `open`, `short`, `inaccurate`), when the file has one.
+    pub status: Option<String>,
+}
+
+/// A whole file, normalised.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// The file it was read from (for messages).
+    pub path: PathBuf,
+    /// Its layout.
+    pub format: Format,
+    /// Numeric columns (without a mode prefix): rca's own in rca's order, then unknown
+    /// numeric ones in header order.
+    pub columns: Vec<String>,
+    /// Groups in order of first appearance.
+    pub groups: Vec<Group>,
+    /// Records in file order (wide: modes of a line in header order).
+    pub records: Vec<Record>,
+}
+
+/// rca's numeric columns in the order it writes them; a malformed value in one is an error.
+const KNOWN_NUMERIC: &[&str] = &[
+    "resistance_ohm",
+    "resistance_full_ohm",
+    "n_particles",
+    "n_conductive",
+    "n_contacts",
+    "n_cathode",
+    "n_anode",
+    "n_network",
+    "n_deep",
+    "current_imbalance",
+    "residual",
+    "error_estimate",
+    "parse_s",
+    "contacts_s",
+    "graph_s",
+    "solve_s",
+];
+
+/// Text columns of a mode, never summarised.
+const TEXT: &[&str] = &["status", "solver", "connected"];
+
+/// What one header column is.
+#[derive(Clone, Debug)]
+enum Role {
+    Timestep,
+    Time,
+    Mode,
+    Parameter,
+    Value,
+    /// `status` of the mode (index into the wide modes, 0 otherwise).
+    Status(usize),
+    /// Ignored text.
+    Text,
+    /// A numeric column: slot in the table's columns, wide mode index (`None`: applies to
+    /// every mode of the line), and whether a malformed value is an error.
+    Numeric {
+        slot: usize,
+        mode: Option<usize>,
+        strict: bool,
+    },
+}
+
+impl Table {
+    /// Read and parse `path`.
+    pub fn read(path: &Path) -> Result<Table, ReportError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ReportError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Table::parse(path, &text)
+    }
+
+    /// Parse the text of a CSV; `path` is only used in messages.
+    pub fn parse(path: &Path, text: &str) -> Result<Table, ReportError> {
+        let mut lines = numbered_lines(text);
+        let header_err = |message: String| ReportError::Header {
+            path: path.to_path_buf(),
+            message,
+        };
+        let (_, header) = lines
+            .next()
+            .ok_or_else(|| header_err("empty file".to_string()))?;
+        let names = split_line(header);
+        let layout = Layout::new(&names).map_err(header_err)?;
+        let mut groups: Vec<Group> = Vec::new();
+        let mut group_index: HashMap<GroupKey, usize> = HashMap::new();
+        let mut records = Vec::new();
+        let mut is_text = vec![false; layout.columns.len()];
+        for (line, text) in lines {
+            let fields = split_line(text);
+            if fields.len() != names.len() {
+                return Err(ReportError::FieldCount {
+                    path: path.to_path_buf(),
+                    line,
+                    found: fields.len(),
+                    expected: names.len(),
+                });
+            }
+            let bad = |col: usize, expected: &'static str| ReportError::Number {
+                path: path.to_path_buf(),
+                line,
+                column: col + 1,
+                name: names[col].clone(),
+                value: fields[col].clone(),
+                expected,
+            };
+            let n_rec = layout.modes.len().max(1);
+            let mut timestep = None;
+            let mut time_s = None;
+            let mut key = GroupKey {
+                parameter: None,
+                value: None,
+                mode: None,
+            };
+            let mut value_num = None;
+            let mut status = vec![None; n_rec];
+            let mut values = vec![vec![None; layout.columns.len()]; n_rec];
+            for (col, (role, field)) in layout.roles.iter().zip(&fields).enumerate() {
+                let field = field.trim();
+                match role {
+                    Role::Timestep => {
+                        timestep = Some(
+                            field
+                                .parse::<u64>()
+                                .map_err(|_| bad(col, "non-negative integer"))?,
+                        )
+                    }
+                    Role::Time if field.is_empty() => {}
+                    Role::Time => time_s = Some(parse_number(field).ok_or(bad(col, "number"))?),
+                    Role::Mode => key.mode = Some(field.to_string()),
+                    Role::Parameter => key.parameter = Some(field.to_string()),
+                    Role::Value => {
+                        value_num = Some(parse_number(field).ok_or(bad(col, "number"))?);
+                        key.value = Some(field.to_string());
+                    }
+                    Role::Status(m) => status[*m] = Some(field.to_string()),
+                    Role::Text => {}
+                    Role::Numeric { slot, mode, strict } => {
+                        let v = if field.is_empty() {
+                            f64::NAN
+                        } else {
+                            match parse_number(field) {
+                                Some(v) => v,
+                                None if *strict => return Err(bad(col, "number")),
+                                None => {
+                                    is_text[*slot] = true;
+                                    f64::NAN
+                                }
+                            }
+                        };
+                        match mode {
+                            Some(m) => values[*m][*slot] = Some(v),
+                            None => values.iter_mut().for_each(|r| r[*slot] = Some(v)),
+                        }
+                    }
+                }
+            }
+            // `Layout::new` guarantees a timestep column.
+            let timestep = timestep.unwrap_or_default();
+            for (m, (values, status)) in values.into_iter().zip(status).enumerate() {
+                let mut key = key.clone();
+                if let Some(mode) = layout.modes.get(m) {
+                    key.mode = Some(mode.clone());
+                }
+                let group = *group_index.entry(key.clone()).or_insert_with(|| {
+                    groups.push(Group {
+                        key,
+                        value: value_num,
+                    });
+                    groups.len() - 1
+                });
+                records.push(Record {
+                    line,
+                    timestep,
+                    time_s,
+                    group,
+                    values,
+                    status,
+                });
+            }
+        }
+        let mut table = Table {
+            path: path.to_path_buf(),
+            format: layout.format,
+            columns: layout.columns,
+            groups,
+            records,
+        };
+        table.drop_columns(&is_text);
+        Ok(table)
+    }
+
+    /// Remove the columns whose `drop` entry is true (unknown columns holding text).
+    fn drop_columns(&mut self, drop: &[bool]) {
+        if !drop.contains(&true) {
+            return;
+        }
+        let keep = |i: &usize| !drop[*i];
+        self.columns = (0..self.columns.len())
+            .filter(keep)
+            .map(|i| self.columns[i].clone())
+            .collect();
+        for r in &mut self.records {
+            r.values = (0..r.values.len())
+                .filter(keep)
+                .map(|i| r.values[i])
+                .collect();
+        }
+    }
+
+    /// Index of a numeric column.
+    pub fn column(&self, name: &str) -> Result<usize, ReportError> {
+        self.columns
+            .iter()
+            .position(|c| c == name)
+            .ok_or_else(|| ReportError::NoColumn {
+                path: self.path.clone(),
+                column: name.to_string(),
+                available: self.columns.join(", "),
+            })
+    }
+
+    /// Whether any record has a `time_s` value.
+    pub fn has_time(&self) -> bool {
+        self.records.iter().any(|r| r.time_s.is_some())
+    }
+
+    /// Names of the key columns this format has, in output order.
+    pub fn key_columns(&self) -> &'static [&'static str] {
+        match self.format {
+            Format::Single => &[],
+            Format::Wide | Format::Long => &["mode"],
+            Format::Sweep => &["parameter", "value", "mode"],
+        }
+    }
+}
+
+/// A number as rca writes it (`1.5e-5`, `inf`, `nan`); `None` if it is not one.
+fn parse_number(s: &str) -> Option<f64> {
+    s.parse::<f64>().ok()
+}
+
+/// The roles of a header's columns.
+struct Layout {
+    format: Format,
+    roles: Vec<Role>,
+    /// Wide only: the modes in header order.
+    modes: Vec<String>,
+    /// The numeric columns (table slots), canonical order.
+    columns: Vec<String>,
+}
+
+impl Layout {
+    fn new(names: &[String]) -> Result<Layout, String> {
+        let mut seen = std::collections::HashSet::new();
+        for n in names {
+            if !seen.insert(n.as_str()) {
+                return Err(format!("column {n:?} appears twice"));
+            }
+        }
+        let has = |n: &str| names.iter().any(|c| c == n);
+        for required in ["timestep", "time_s"] {
+            if !has(required) {
+                return Err(format!(
+                    "no {required} column; expected a CSV written by rca process or rca sweep (header {:?})",
+                    names.join(",")
+                ));
+            }
+        }
+        let wide = names.iter().any(|n| n.contains('/'));
+        let format = if has("parameter") || has("value") {
+            for k in ["parameter", "value"] {
+                if !has(k) {
+                    return Err(format!("sweep header without a {k} column"));
+                }
+            }
+            if !has("mode") && !wide {
+                return Err("sweep header without a mode column or mode/column names".to_string());
+            }
+            Format::Sweep
+        } else if has("mode") {
+            Format::Long
+        } else if wide {
+            Format::Wide
+        } else {
+            Format::Single
+        };
+        if wide && has("mode") {
+            return Err("both a mode column and mode/column names".to_string());
+        }
+        // Columns as (mode, base name).
+        let split: Vec<(Option<&str>, &str)> = names
+            .iter()
+            .map(|n| match n.rsplit_once('/') {
+                Some((m, c)) => (Some(m), c),
+                None => (None, n.as_str()),
+            })
+            .collect();
+        let mut modes: Vec<String> = Vec::new();
+        for (m, _) in &split {
+            if let Some(m) = m
+                && !modes.iter().any(|x| x == m)
+            {
+                modes.push(m.to_string());
+            }
+        }
+        // Numeric slots: rca's known columns first, in rca's order, then unknown ones.
+        let is_key = |c: &str| {
+            matches!(c, "timestep" | "time_s" | "mode" | "parameter" | "value") || TEXT.contains(&c)
+        };
+        let mut columns: Vec<String> = KNOWN_NUMERIC
+            .iter()
+            .filter(|k| split.iter().any(|(_, c)| c == *k))
+            .map(|k| k.to_string())
+            .collect();
+        for (m, c) in &split {
+            let keyword = m.is_none() && is_key(c) || TEXT.contains(c);
+            if !keyword && !columns.iter().any(|x| x == c) {
+                columns.push(c.to_string());
+            }
+        }
+        let roles = split
+            .iter()
+            .map(|(m, c)| {
+                let mode = m.map(|m| modes.iter().position(|x| x == m).unwrap_or_default());
+                match (mode, *c) {
+                    (None, "timestep") => Role::Timestep,
+                    (None, "time_s") => Role::Time,
+                    (None, "mode") => Role::Mode,
+                    (None, "parameter") => Role::Parameter,
+                    (None, "value") => Role::Value,
+                    (m, "status") => Role::Status(m.unwrap_or_default()),
+                    (_, c) if TEXT.contains(&c) => Role::Text,
+                    (mode, c) => Role::Numeric {
+                        slot: columns.iter().position(|x| x == c).unwrap_or_default(),
+                        mode,
+                        strict: KNOWN_NUMERIC.contains(&c),
+                    },
+                }
+            })
+            .collect();
+        Ok(Layout {
+            format,
+            roles,
+            modes,
+            columns,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Table, ReportError> {
+        Table::parse(Path::new("t.csv"), text)
+    }
+
+    const SINGLE: &str = "timestep,time_s,resistance_ohm,resistance_full_ohm,connected,n_particles,n_conductive,n_contacts,n_cathode,n_anode,n_network,n_deep,current_imbalance,residual,status,solver,error_estimate\n\
+        100,1.0,0.5,0.25,true,800,477,518,28,46,131,0,0.0,1e-33,ok,cholesky,1.1e-16\n\
+        200,2.0,inf,inf,false,800,477,518,0,46,0,0,,,open,,\n";
+
+    #[test]
+    fn single_format() {
+        let t = parse(SINGLE).expect("parses");
+        assert_eq!(t.format, Format::Single);
+        assert_eq!(t.groups.len(), 1);
+        assert_eq!(t.records.len(), 2);
+        assert_eq!(t.columns[0], "resistance_ohm");
+        assert_eq!(t.records[0].values[0], Some(0.5));
+        assert_eq!(t.records[1].values[0], Some(f64::INFINITY));
+        assert!(t.records[1].values[t.column("residual").expect("col")].is_some_and(f64::is_nan));
+        assert_eq!(t.records[1].status.as_deref(), Some("open"));
+        assert_eq!(t.records[1].line, 3);
+        assert!(!t.columns.iter().any(|c| c == "connected" || c == "status"));
+    }
+
+    #[test]
+    fn wide_format_one_record_per_mode_with_common_columns() {
+        let text = "timestep,time_s,n_particles,n_conductive,n_contacts,a:b/resistance_ohm,a:b/status,c:d/resistance_ohm,c:d/status\n\
+            10,,5,4,3,1.5,ok,2.5,ok\n";
+        let t = parse(text).expect("parses");
+        assert_eq!(t.format, Format::Wide);
+        assert_eq!(t.records.len(), 2);
+        assert_eq!(t.groups[1].key.mode.as_deref(), Some("c:d"));
+        assert_eq!(
+            t.columns,
+            [
+                "resistance_ohm",
+                "n_particles",
+                "n_conductive",
+                "n_contacts"
+            ]
+        );
+        assert_eq!(
+            t.records[1].values,
+            [Some(2.5), Some(5.0), Some(4.0), Some(3.0)]
+        );
+        assert_eq!(t.records[0].time_s, None);
+    }
+
+    #[test]
+    fn wide_sweep_takes_modes_from_prefixes() {
+        let text = "timestep,time_s,parameter,value,n_particles,a:b/resistance_ohm,a:b/status,c:d/resistance_ohm,c:d/status\n\
+            10,1.0,k,100.0,5,1.5,ok,2.5,ok\n10,1.0,k,1000.0,5,1.0,ok,,error\n";
+        let t = parse(text).expect("parses");
+        assert_eq!(t.format, Format::Sweep);
+        assert_eq!(t.groups.len(), 4);
+        let g = &t.groups[3];
+        assert_eq!(
+            (
+                g.key.parameter.as_deref(),
+                g.key.value.as_deref(),
+                g.key.mode.as_deref(),
+                g.value
+            ),
+            (Some("k"), Some("1000.0"), Some("c:d"), Some(1000.0))
+        );
+        assert_eq!(t.records[3].status.as_deref(), Some("error"));
+    }
+
+    #[test]
+    fn unknown_columns_numeric_or_ignored() {
+        let text =
+            "timestep,time_s,resistance_ohm,new_ratio,new_note\n1,0.1,2,0.5,hello\n2,0.2,3,,x\n";
+        let t = parse(text).expect("parses");
+        assert_eq!(t.columns, ["resistance_ohm", "new_ratio"]);
+        assert_eq!(t.records[0].values, [Some(2.0), Some(0.5)]);
+    }
+
+    #[test]
+    fn malformed_number_names_line_and_column() {
+        let text = "timestep,time_s,resistance_ohm\n1,0.1,2\n\n2,0.2,2.x\n";
+        let e = parse(text).expect_err("must fail").to_string();
+        assert_eq!(
+            e,
+            "t.csv: line 4, column 3 (resistance_ohm): \"2.x\" is not a number"
+        );
+        let e = parse("timestep,time_s\n-1,0\n")
+            .expect_err("must fail")
+            .to_string();
+        assert!(e.contains("line 2, column 1 (timestep)"), "{e}");
+        let e = parse("timestep,time_s\n1\n")
+            .expect_err("must fail")
+            .to_string();
+        assert!(e.contains("line 2: 1 fields, the header has 2"), "{e}");
+    }
+
+    #[test]
+    fn bad_headers() {
+        for (text, want) in [
+            ("", "empty file"),
+            ("a,b\n", "no timestep column"),
+            ("timestep,time_s,x,x\n", "appears twice"),
+            ("timestep,time_s,parameter,mode\n", "without a value column"),
+            ("timestep,time_s,parameter,value\n", "without a mode column"),
+            ("timestep,time_s,mode,a:b/x\n", "both a mode column"),
+        ] {
+            let e = parse(text).expect_err(text).to_string();
+            assert!(e.contains(want), "{e}");
+        }
+    }
+}
