@@ -13,4 +13,5 @@ mod liggghts_fix;
 mod modes;
 mod random_packing;
 mod reliability;
+mod report;
 mod vtk;

@@ -25,6 +25,13 @@ pub struct RawFrame {
     pub last_in_file: bool,
 }
 
+impl RawFrame {
+    /// The frame's parsed header (timestep, kind, row count, box, columns).
+    pub fn header(&self) -> Result<crate::Header, DumpError> {
+        crate::header::parse_header(&self.bytes, &self.path, self.first_line)
+    }
+}
+
 /// Streams the frames of one file (plain text or gzip, detected from its first bytes).
 pub struct FrameReader {
     path: Arc<PathBuf>,

@@ -410,6 +410,23 @@ impl ContactCache {
     }
 }
 
+impl ContactCache {
+    /// Conductive particles touching each surface `modes` name, for `scene`.
+    pub fn surface_counts(
+        &mut self,
+        scene: &Scene,
+        modes: &[Mode],
+        frame: &ParsedFrame,
+    ) -> Result<Vec<(String, usize)>, ProcessError> {
+        let set = self.get(scene, modes, frame)?;
+        Ok(set
+            .surfaces
+            .iter()
+            .map(|(n, c)| (n.clone(), c.len()))
+            .collect())
+    }
+}
+
 fn attachments(
     scene: &Scene,
     surface: &Surface,

@@ -7,6 +7,7 @@
 //! processed in parallel in bounded batches, so memory is bounded by the batch and output is
 //! identical for any thread count.
 
+mod check;
 mod error;
 mod frame;
 mod inputs;
@@ -14,6 +15,7 @@ mod row;
 mod run;
 mod vtk;
 
+pub use check::{check_first_frame, inspect_file};
 pub use error::ProcessError;
 pub use frame::{
     ContactCache, Field, FrameConfig, FrameInput, Mode, ParsedFrame, evaluate, parse_frame,

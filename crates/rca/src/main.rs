@@ -18,7 +18,8 @@ use rca_process::ProcessError;
 #[command(
     name = "rca",
     version,
-    about = "Burden resistance of submerged-arc furnaces from DEM dumps"
+    about = "Burden resistance of submerged-arc furnaces from DEM dumps",
+    after_help = "Exit codes: 0 success; 1 finished, but some frames failed (their rows say status=error); 2 error (bad input or usage; rows already written are kept); 130 interrupted by Ctrl-C (finished rows kept; continue with -o FILE --resume).\n\nTutorial: docs/tutorial.md"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -28,15 +29,44 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Resistance between two surfaces for every dumped timestep, as CSV.
+    #[command(
+        after_help = "Examples:\n  rca process fixtures/liggghts_small --cathode electrode --anode base\n  rca process dumps/ --pair electrode:base --pair electrode:symmetry -o r.csv\n  rca process dumps/ --pair electrode:base --vtk vtk/            # ParaView: vtk/electrode-base_particles.pvd\n  rca process dumps/ --pair electrode:base -o r.csv --resume     # continue an interrupted run\n  rca process dumps/ --pair electrode:base -o r.csv --follow     # while LIGGGHTS is running"
+    )]
     Process(process_cmd::ProcessArgs),
     /// Resistance of every frame for each value of one or more scene parameters (long CSV).
+    #[command(
+        after_help = "Examples:\n  rca sweep dumps/ --pair electrode:base --set reductant.conductivity=2500..10000:7\n  rca sweep dumps/ --pair electrode:base --set reductant.youngs_modulus=250e6..15e9:6:log -o sweep.csv\n  rca plot sweep.csv -o sweep.png --from 1500"
+    )]
     Sweep(process_cmd::SweepArgs),
     /// Window statistics (n, mean, sd, min, max) of every numeric column of an `rca process`
     /// or `rca sweep` CSV, per mode (and swept value), as CSV.
+    #[command(
+        after_help = "Examples:\n  rca summary r.csv --from 1500 --to 2000        # seconds (time_s)\n  rca summary r.csv --from 87500 --steps          # timesteps"
+    )]
     Summary(report_cmd::SummaryArgs),
     /// Plot an `rca process` or `rca sweep` CSV as PNG or SVG: resistance against time with
     /// the window mean ± sd, or a sweep's window means against the swept value.
+    #[command(
+        after_help = "Examples:\n  rca plot r.csv -o resistance.png --from 1500\n  rca plot sweep.csv -o sweep.svg"
+    )]
     Plot(report_cmd::PlotArgs),
+    /// What the scene resolves to on the first frame: particles per material, particles
+    /// touching each surface, whether each conduction mode connects.
+    #[command(
+        after_help = "Example:\n  rca check fixtures/liggghts_furnace_tiny\n  rca check dumps/ --pair electrode:base"
+    )]
+    Check(process_cmd::CheckArgs),
+    /// Frames, timesteps, row counts and columns of dump files.
+    #[command(
+        after_help = "Example:\n  rca inspect fixtures/liggghts_small/atoms_50000.liggghts fixtures/liggghts_small/pairs.local"
+    )]
+    Inspect(process_cmd::InspectArgs),
+    /// Shell completions for bash, zsh, fish, elvish or powershell, on stdout.
+    #[command(after_help = "Example:\n  rca completions bash > /etc/bash_completion.d/rca")]
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
     /// Write the furnace sector geometry: STL meshes, LIGGGHTS deck variables and scene.toml.
     Furnace(FurnaceArgs),
     /// Run the native DEM reference on a scene written by `rca furnace`, writing
@@ -153,6 +183,13 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Process(a) => process_cmd::process(a),
         Command::Sweep(a) => process_cmd::sweep(a),
+        Command::Check(a) => process_cmd::check(a),
+        Command::Inspect(a) => process_cmd::inspect(a),
+        Command::Completions { shell } => {
+            use clap::CommandFactory;
+            clap_complete::generate(shell, &mut Cli::command(), "rca", &mut std::io::stdout());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Summary(a) => report_cmd::summary(a).map(|()| ExitCode::SUCCESS),
         Command::Plot(a) => report_cmd::plot(a).map(|()| ExitCode::SUCCESS),
         Command::Furnace(a) => furnace(a).map(|()| ExitCode::SUCCESS),

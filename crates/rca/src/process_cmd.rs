@@ -535,3 +535,72 @@ fn outcome(summary: RunSummary, quiet: bool) -> Result<ExitCode> {
         ExitCode::SUCCESS
     })
 }
+
+/// `rca check`.
+#[derive(Args)]
+pub struct CheckArgs {
+    /// A directory of dumps, one dump file, or a glob (quote it).
+    dumps: String,
+    /// Scene file [default: DUMPS/scene.toml, or next to the file or glob].
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// A conduction mode CATHODE:ANODE to try [default: the scene's [report.modes]].
+    #[arg(long = "pair", value_name = "CATHODE:ANODE")]
+    pairs: Vec<String>,
+}
+
+/// `rca check`: what the scene resolves to on the first frame.
+pub fn check(a: CheckArgs) -> Result<ExitCode> {
+    let path = a
+        .scene
+        .clone()
+        .unwrap_or_else(|| default_scene_path(&a.dumps));
+    if !path.exists() {
+        anyhow::bail!(
+            "{}: scene file not found; pass --scene FILE or put scene.toml beside the dumps",
+            path.display()
+        );
+    }
+    let scene = Scene::load(&path)?;
+    let mut modes = Vec::new();
+    for p in &a.pairs {
+        let m = Mode::parse(p).map_err(anyhow::Error::msg)?;
+        scene.surface(&m.cathode).map_err(anyhow::Error::msg)?;
+        scene.surface(&m.anode).map_err(anyhow::Error::msg)?;
+        modes.push(m);
+    }
+    if modes.is_empty() {
+        modes = scene
+            .report_modes
+            .keys()
+            .map(|(c, an)| Mode {
+                cathode: c.clone(),
+                anode: an.clone(),
+            })
+            .collect();
+    }
+    let inputs = resolve_inputs(&a.dumps, &scene)?;
+    let report = rca_process::check_first_frame(&scene, &inputs, &modes)?;
+    print!("{report}");
+    Ok(if report.contains("  error: ") {
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// `rca inspect`.
+#[derive(Args)]
+pub struct InspectArgs {
+    /// Dump files (plain or gzip).
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+}
+
+/// `rca inspect`: frames, timesteps, rows and columns of dump files.
+pub fn inspect(a: InspectArgs) -> Result<ExitCode> {
+    for f in &a.files {
+        print!("{}", rca_process::inspect_file(f)?);
+    }
+    Ok(ExitCode::SUCCESS)
+}
