@@ -84,7 +84,9 @@ pub fn parse_values(s: &str) -> Result<Vec<f64>, String> {
     Ok((0..n)
         .map(|k| {
             let t = k as f64 / (n - 1) as f64;
-            if k == n - 1 {
+            if k == 0 {
+                a
+            } else if k == n - 1 {
                 b
             } else if log {
                 (a.ln() + t * (b.ln() - a.ln())).exp()
