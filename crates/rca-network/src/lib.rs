@@ -188,15 +188,18 @@ impl ContactNetwork {
             .collect();
         let mut alive = vec![true; m];
         let (mut n_dangling, mut n_series) = (0, 0);
-        while prune {
-            let dropped = prune_dangling(m, &edges, &mut alive);
-            edges.retain(|&(a, b, _)| (a < 2 || alive[a]) && (b < 2 || alive[b]));
-            let (reduced, eliminated) = eliminate_series(m, &edges, &mut alive);
-            edges = reduced;
-            n_dangling += dropped;
-            n_series += eliminated;
-            if dropped == 0 && eliminated == 0 {
-                break;
+        // (`prune = false` keeps the component whole, for field output.)
+        if prune {
+            loop {
+                let dropped = prune_dangling(m, &edges, &mut alive);
+                edges.retain(|&(a, b, _)| (a < 2 || alive[a]) && (b < 2 || alive[b]));
+                let (reduced, eliminated) = eliminate_series(m, &edges, &mut alive);
+                edges = reduced;
+                n_dangling += dropped;
+                n_series += eliminated;
+                if dropped == 0 && eliminated == 0 {
+                    break;
+                }
             }
         }
 

@@ -503,6 +503,9 @@ pub(crate) fn step_time(timestep: u64, dt: f64) -> f64 {
     }
 }
 
+/// Contacts `(a, b, g)` between rows, conductance in S.
+type Edges = Vec<(u32, u32, f64)>;
+
 /// Conductances of the pair contacts of `contacts` under `scene` (S), with the number of
 /// deep overlaps.
 fn pair_conductances(
@@ -510,7 +513,7 @@ fn pair_conductances(
     atoms: &AtomFrame,
     contacts: &Contacts,
     sigma: &[f64],
-) -> Result<(Vec<(u32, u32, f64)>, usize), ProcessError> {
+) -> Result<(Edges, usize), ProcessError> {
     let nm = scene.materials.len();
     let mut factor = vec![1.0; nm * nm];
     let mut film = vec![0.0; nm * nm];

@@ -27,6 +27,9 @@ pub struct Variant {
     pub scene: Scene,
 }
 
+/// The CSV lines of one frame, and its timestep.
+type FrameLines = (Vec<Vec<String>>, u64);
+
 /// Options of a run.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -217,7 +220,7 @@ pub fn run(
         sweep: !opts.variants.is_empty(),
     };
     // Everything one frame produces: its lines, and (with --vtk) what was written.
-    let one_frame = |input: &FrameInput| -> Result<(Vec<Vec<String>>, u64), ProcessError> {
+    let one_frame = |input: &FrameInput| -> Result<FrameLines, ProcessError> {
         let parsed = parse_frame(&cfg, input)?;
         let mut contacts = ContactCache::default();
         if opts.variants.is_empty() {
@@ -356,7 +359,7 @@ pub fn run(
                 }
             }
         }
-        let results: Vec<Result<(Vec<Vec<String>>, u64), ProcessError>> = batch
+        let results: Vec<Result<FrameLines, ProcessError>> = batch
             .par_iter()
             .map(|(input, _)| one_frame(input))
             .collect();

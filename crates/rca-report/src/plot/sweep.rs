@@ -257,7 +257,19 @@ where
     let (y0, y1) = panel.y_range;
     // A log axis over large or small values labels every decade alike (1e2, 1e3, 1e4).
     let exp_ticks = panel.log_x && (panel.x_range.1 >= 1e4 || panel.x_range.0 < 1e-3);
-    let x_tick = move |v: &f64| if exp_ticks { tick_exp(*v) } else { tick(*v) };
+    // A log axis has a tick at every 1…9 × 10^k; label only 1, 2 and 5 of each decade so the
+    // labels do not run into each other.
+    let log_x = panel.log_x;
+    let x_tick = move |v: &f64| {
+        if log_x && *v > 0.0 {
+            let m = *v / 10f64.powf(v.log10().floor());
+            let r = m.round();
+            if (m - r).abs() > 1e-6 * r || ![1.0, 2.0, 5.0, 10.0].contains(&r) {
+                return String::new();
+            }
+        }
+        if exp_ticks { tick_exp(*v) } else { tick(*v) }
+    };
     let mut chart = ChartBuilder::on(area)
         .margin(20)
         .x_label_area_size(60)
