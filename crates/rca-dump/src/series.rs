@@ -76,6 +76,8 @@ pub fn sniff_kind(path: &Path) -> Result<Option<DumpKind>, DumpError> {
 /// ahead, to know whether the current one is the last of the series.
 pub struct DumpSeries {
     files: Vec<PathBuf>,
+    /// First timestep of each file.
+    first: Vec<u64>,
     next_file: usize,
     reader: Option<FrameReader>,
     ahead: Option<RawFrame>,
@@ -94,6 +96,7 @@ impl DumpSeries {
         }
         keyed.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
         Ok(DumpSeries {
+            first: keyed.iter().map(|(t, _)| *t).collect(),
             files: keyed.into_iter().map(|(_, f)| f).collect(),
             next_file: 0,
             reader: None,
@@ -101,6 +104,22 @@ impl DumpSeries {
             last: None,
             done: false,
         })
+    }
+
+    /// Leaves out, without reading them, the leading files whose frames all have timesteps
+    /// `≤ after` (known because the next file starts at `after + 1` or earlier: timesteps
+    /// increase across the series). Resuming or following a run then costs the new files only.
+    /// Call before the first frame is read; returns the number of files left out.
+    pub fn skip_through(&mut self, after: u64) -> usize {
+        if self.next_file > 0 || self.ahead.is_some() {
+            return 0;
+        }
+        let mut k = 0;
+        while k + 1 < self.files.len() && self.first[k + 1] <= after.saturating_add(1) {
+            k += 1;
+        }
+        self.next_file = k;
+        k
     }
 
     /// Files in the order they are read.
@@ -176,6 +195,7 @@ impl DumpSeries {
 
     fn pending_error(&mut self, e: DumpError) {
         self.files.truncate(self.next_file);
+        self.first.truncate(self.next_file);
         self.reader = Some(FrameReader::failed_with(e));
     }
 }
@@ -242,6 +262,33 @@ mod tests {
                 && err.contains("more.liggghts"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn skip_through_leaves_out_only_files_that_are_done() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut files = Vec::new();
+        for (name, steps) in [("a", vec![10, 20]), ("b", vec![30]), ("c", vec![40, 50])] {
+            let p = dir.path().join(name);
+            std::fs::write(&p, steps.iter().map(|&t| frame(t)).collect::<String>()).unwrap();
+            files.push(p);
+        }
+        let steps = |after: u64| {
+            let mut s = DumpSeries::open(files.clone()).unwrap();
+            let skipped = s.skip_through(after);
+            let mut out = Vec::new();
+            while let Some((f, _)) = s.next_frame().unwrap() {
+                out.push(f.timestep);
+            }
+            (skipped, out)
+        };
+        assert_eq!(steps(5), (0, vec![10, 20, 30, 40, 50]));
+        // File a may hold frames up to 29: it is kept until 29 is done.
+        assert_eq!(steps(20), (0, vec![10, 20, 30, 40, 50]));
+        assert_eq!(steps(29), (1, vec![30, 40, 50]));
+        assert_eq!(steps(45), (2, vec![40, 50]));
+        // The last file is always read.
+        assert_eq!(steps(1000), (2, vec![40, 50]));
     }
 
     #[test]

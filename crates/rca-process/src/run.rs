@@ -120,11 +120,19 @@ struct LocalStream {
 }
 
 impl LocalStream {
-    fn open(what: &'static str, files: &[PathBuf]) -> Result<Self, ProcessError> {
+    fn open(
+        what: &'static str,
+        files: &[PathBuf],
+        after: Option<u64>,
+    ) -> Result<Self, ProcessError> {
+        let mut series = DumpSeries::open(files.to_vec())?;
+        if let Some(after) = after {
+            series.skip_through(after);
+        }
         Ok(LocalStream {
             what,
             files: files.to_vec(),
-            series: DumpSeries::open(files.to_vec())?,
+            series,
             ahead: None,
             ended: false,
         })
@@ -251,15 +259,18 @@ pub fn run(
         Ok((lines, parsed.atoms.timestep))
     };
     let mut atoms = DumpSeries::open(inputs.atoms.clone())?;
+    if let Some(after) = opts.after {
+        atoms.skip_through(after);
+    }
     let mut pairs = inputs
         .pairs
         .as_ref()
-        .map(|(f, _)| LocalStream::open("pair contact", f))
+        .map(|(f, _)| LocalStream::open("pair contact", f, opts.after))
         .transpose()?;
     let mut walls = inputs
         .walls
         .as_ref()
-        .map(|(f, _)| LocalStream::open("wall contact", f))
+        .map(|(f, _)| LocalStream::open("wall contact", f, opts.after))
         .transpose()?;
 
     if opts.header {
