@@ -6,6 +6,7 @@
 mod analytic;
 mod bad_input;
 mod common;
+mod corpus;
 mod dem;
 mod extreme;
 mod liggghts;

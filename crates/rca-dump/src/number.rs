@@ -37,10 +37,13 @@ pub(crate) fn parse_f64(tok: &[u8]) -> Option<f64> {
 /// below 1e6 (dump local writes ids with `%g`, which is exact only up to 999999).
 #[inline]
 pub(crate) fn parse_id(tok: &[u8]) -> Result<u64, IdError> {
-    if !tok.is_empty() && tok.len() <= 19 && tok.iter().all(u8::is_ascii_digit) {
+    if !tok.is_empty() && tok.iter().all(u8::is_ascii_digit) {
         let mut v = 0u64;
         for &c in tok {
-            v = v * 10 + u64::from(c - b'0');
+            v = v
+                .checked_mul(10)
+                .and_then(|v| v.checked_add(u64::from(c - b'0')))
+                .ok_or(IdError::TooLarge)?;
         }
         return Ok(v);
     }
@@ -58,6 +61,7 @@ pub(crate) fn parse_id(tok: &[u8]) -> Result<u64, IdError> {
 #[derive(Debug, PartialEq, Eq)]
 pub(crate) enum IdError {
     NotANumber,
+    TooLarge,
     NotAnInteger,
     Rounded,
 }
@@ -67,6 +71,7 @@ impl IdError {
         match self {
             IdError::NotANumber => "expected a particle id",
             IdError::NotAnInteger => "expected a non-negative integer id",
+            IdError::TooLarge => "expected a particle id below 2^64",
             IdError::Rounded => {
                 "an id of 1e6 or more printed in floating-point notation has lost digits (LIGGGHTS prints dump local with %g); add `dump_modify ID format \"%.0f ...\"` to the deck"
             }
@@ -91,5 +96,9 @@ mod tests {
         assert_eq!(parse_id(b"1732.0"), Ok(1732));
         assert_eq!(parse_id(b"1e+06"), Err(IdError::Rounded));
         assert_eq!(parse_id(b"1.5"), Err(IdError::NotAnInteger));
+        // Every u64 is an id; one more is not.
+        assert_eq!(parse_id(b"18446744073709551615"), Ok(u64::MAX));
+        assert_eq!(parse_id(b"18446744073709551616"), Err(IdError::TooLarge));
+        assert_eq!(parse_id(b"000000000000000000000042"), Ok(42));
     }
 }

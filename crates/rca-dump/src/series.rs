@@ -37,7 +37,9 @@ fn first_timestep(path: &Path) -> Result<Option<u64>, DumpError> {
             path: path.to_path_buf(),
             source,
         })?;
-    if head.iter().all(u8::is_ascii_whitespace) {
+    // Blank, or the first bytes of a frame header still being written: no frame yet.
+    if head.iter().all(u8::is_ascii_whitespace) || b"ITEM: TIMESTEP".starts_with(head.trim_ascii())
+    {
         return Ok(None);
     }
     let mut lines = head
@@ -78,6 +80,8 @@ pub struct DumpSeries {
     files: Vec<PathBuf>,
     /// First timestep of each file.
     first: Vec<u64>,
+    /// Files left out because they hold no frame.
+    empty: Vec<PathBuf>,
     next_file: usize,
     reader: Option<FrameReader>,
     ahead: Option<RawFrame>,
@@ -89,14 +93,17 @@ impl DumpSeries {
     /// Orders `files` by their first timestep. Files with no frame are left out.
     pub fn open(files: Vec<PathBuf>) -> Result<Self, DumpError> {
         let mut keyed = Vec::with_capacity(files.len());
+        let mut empty = Vec::new();
         for f in files {
-            if let Some(t) = first_timestep(&f)? {
-                keyed.push((t, f));
+            match first_timestep(&f)? {
+                Some(t) => keyed.push((t, f)),
+                None => empty.push(f),
             }
         }
         keyed.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
         Ok(DumpSeries {
             first: keyed.iter().map(|(t, _)| *t).collect(),
+            empty,
             files: keyed.into_iter().map(|(_, f)| f).collect(),
             next_file: 0,
             reader: None,
@@ -120,6 +127,11 @@ impl DumpSeries {
         }
         self.next_file = k;
         k
+    }
+
+    /// Files left out because they are empty (or blank).
+    pub fn empty_files(&self) -> &[PathBuf] {
+        &self.empty
     }
 
     /// Files in the order they are read.

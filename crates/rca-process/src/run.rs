@@ -230,6 +230,25 @@ pub fn run(
     // Everything one frame produces: its lines, and (with --vtk) what was written.
     let one_frame = |input: &FrameInput| -> Result<FrameLines, ProcessError> {
         let parsed = parse_frame(&cfg, input)?;
+        // LIGGGHTS ends every line with a newline: a file that does not end with one was cut
+        // short, and its last number may have lost digits. (Checked after parsing, which
+        // names a frame short of rows more precisely.)
+        for f in [
+            Some(&input.atoms),
+            input.pairs.as_ref(),
+            input.walls.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            if f.last_in_file && !f.bytes.ends_with(b"\n") {
+                return Err(ProcessError::Frame {
+                    path: f.path.to_path_buf(),
+                    timestep: f.timestep,
+                    msg: "the file ends without a newline, so its last line may be cut short (a truncated file?)".to_string(),
+                });
+            }
+        }
         let mut contacts = ContactCache::default();
         if opts.variants.is_empty() {
             let (res, fields) = evaluate(&cfg, scene, &opts.modes, &parsed, &mut contacts)?;
@@ -259,6 +278,12 @@ pub fn run(
         Ok((lines, parsed.atoms.timestep))
     };
     let mut atoms = DumpSeries::open(inputs.atoms.clone())?;
+    for f in atoms.empty_files() {
+        on_event(RunEvent::Warning(format!(
+            "{}: no frame (empty, or its first header not written yet); left out",
+            f.display()
+        )));
+    }
     if let Some(after) = opts.after {
         atoms.skip_through(after);
     }
