@@ -142,7 +142,7 @@ impl ContactNetwork {
             .filter(|&(a, b, _)| a != b)
             .map(|(a, b, g)| if a < b { (a, b, g) } else { (b, a, g) })
             .collect();
-        edges.sort_by_key(|x| (x.0, x.1));
+        edges.sort_unstable_by_key(|x| (x.0, x.1));
         let mut dedup: Vec<(usize, usize, f64)> = Vec::with_capacity(edges.len());
         for e in edges {
             match dedup.last_mut() {

@@ -9,13 +9,14 @@ use rca_solver::compensated::Dd;
 /// Neighbour lists `(neighbour, edge index)` of an edge list over `n` nodes, in compressed
 /// form: node `v`'s neighbours are `list[start[v]..start[v + 1]]`.
 struct Adjacency {
-    start: Vec<usize>,
-    list: Vec<(usize, usize)>,
+    start: Vec<u32>,
+    list: Vec<(u32, u32)>,
 }
 
 impl Adjacency {
     fn new(n: usize, edges: &[(usize, usize, f64)]) -> Self {
-        let mut start = vec![0usize; n + 1];
+        // u32 indices: half the memory traffic of usize (networks stay far below 2^32).
+        let mut start = vec![0u32; n + 1];
         for &(a, b, _) in edges {
             start[a + 1] += 1;
             start[b + 1] += 1;
@@ -24,22 +25,25 @@ impl Adjacency {
             start[v + 1] += start[v];
         }
         let mut fill = start.clone();
-        let mut list = vec![(0, 0); start[n]];
+        let mut list = vec![(0u32, 0u32); start[n] as usize];
         for (k, &(a, b, _)) in edges.iter().enumerate() {
-            list[fill[a]] = (b, k);
+            list[fill[a] as usize] = (b as u32, k as u32);
             fill[a] += 1;
-            list[fill[b]] = (a, k);
+            list[fill[b] as usize] = (a as u32, k as u32);
             fill[b] += 1;
         }
         Adjacency { start, list }
     }
 
-    fn of(&self, v: usize) -> &[(usize, usize)] {
-        &self.list[self.start[v]..self.start[v + 1]]
+    /// Neighbours `(node, edge index)` of `v`.
+    fn of(&self, v: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.list[self.start[v] as usize..self.start[v + 1] as usize]
+            .iter()
+            .map(|&(w, e)| (w as usize, e as usize))
     }
 
     fn degree(&self, v: usize) -> usize {
-        self.start[v + 1] - self.start[v]
+        (self.start[v + 1] - self.start[v]) as usize
     }
 }
 
@@ -55,7 +59,7 @@ pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize, f64)], alive: &mu
         }
         alive[v] = false;
         dropped += 1;
-        for &(w, _) in adj.of(v) {
+        for (w, _) in adj.of(v) {
             if w >= 2 && alive[w] {
                 degree[w] -= 1;
                 if degree[w] <= 1 {
@@ -81,15 +85,17 @@ pub(crate) fn eliminate_series(
     let mut used = vec![false; edges.len()];
     let mut out: Vec<(usize, usize, f64)> = Vec::with_capacity(edges.len());
     let mut eliminated = 0;
+    let mut interior: Vec<usize> = Vec::new();
     for start in 2..n {
-        if !alive[start] || !is_link(start) || adj.of(start).iter().any(|&(_, e)| used[e]) {
+        if !alive[start] || !is_link(start) || adj.of(start).any(|(_, e)| used[e]) {
             continue;
         }
         // Walk both ways from `start` to the chain's ends.
         let mut resistance = Dd::default();
         let mut ends = [0usize; 2];
-        let mut interior = vec![start];
-        for (side, &(first, first_edge)) in adj.of(start).iter().enumerate() {
+        interior.clear();
+        interior.push(start);
+        for (side, (first, first_edge)) in adj.of(start).enumerate() {
             let (mut cur, mut e) = (first, first_edge);
             loop {
                 used[e] = true;
@@ -98,8 +104,14 @@ pub(crate) fn eliminate_series(
                     break;
                 }
                 interior.push(cur);
-                let links = adj.of(cur);
-                let &(next, ne) = links.iter().find(|&&(_, k)| k != e).unwrap_or(&links[0]);
+                // The other link of a degree-2 node (the same one for a double edge).
+                let mut links = adj.of(cur);
+                let first = links.next().unwrap_or((cur, e));
+                let (next, ne) = if first.1 != e {
+                    first
+                } else {
+                    links.next().unwrap_or(first)
+                };
                 cur = next;
                 e = ne;
             }
@@ -126,7 +138,7 @@ pub(crate) fn eliminate_series(
             out.push(e);
         }
     }
-    out.sort_by_key(|&(a, b, _)| (a, b));
+    out.sort_unstable_by_key(|&(a, b, _)| (a, b));
     let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(out.len());
     for e in out {
         match merged.last_mut() {

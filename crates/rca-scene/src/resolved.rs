@@ -113,6 +113,9 @@ pub struct Scene {
     /// `(material, material)` pairs (both orders) and `(material, surface)`.
     films: BTreeMap<(String, String), f64>,
     type_material: BTreeMap<u32, usize>,
+    /// `type_material` as a table for the small type numbers LIGGGHTS uses (looked up once
+    /// per particle per frame); `u32::MAX` = no material.
+    type_table: Vec<u32>,
 }
 
 fn positive(path: &Path, key: &str, v: f64) -> Result<f64, SceneError> {
@@ -482,6 +485,14 @@ impl Scene {
                 holm_constriction,
             },
             films,
+            type_table: {
+                let max = type_material.keys().copied().filter(|&t| t < 4096).max();
+                let mut table = vec![u32::MAX; max.map_or(0, |m| m as usize + 1)];
+                for (&t, &m) in type_material.range(..4096) {
+                    table[t as usize] = m as u32;
+                }
+                table
+            },
             type_material,
         })
     }
@@ -515,7 +526,12 @@ impl Scene {
 
     /// Index into [`Scene::materials`] of an atom type.
     pub fn material_of_type(&self, t: u32) -> Option<usize> {
-        self.type_material.get(&t).copied()
+        match self.type_table.get(t as usize) {
+            Some(&m) if m != u32::MAX => Some(m as usize),
+            Some(_) => None,
+            None if t < 4096 => None,
+            None => self.type_material.get(&t).copied(),
+        }
     }
 
     /// The surface called `name`, or an error listing the scene's surfaces.

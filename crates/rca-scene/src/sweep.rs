@@ -166,6 +166,18 @@ mod tests {
         }
     }
 
+    /// `A..B:N` reserved N values before checking N: `1..2:99999999999` aborted the process
+    /// (allocation failure) and `1..2:4611686018427387904` panicked (`capacity overflow`).
+    /// Found with the `fuzz/` scene target (its `# --set SPEC` line).
+    #[test]
+    fn huge_range_count_is_an_error() {
+        for n in ["4611686018427387904", "99999999999", "18446744073709551615", "1000001"] {
+            let e = parse_values(&format!("1..2:{n}")).unwrap_err();
+            assert!(e.contains("at most"), "{e}");
+        }
+        assert_eq!(parse_values("0..1:1000000").unwrap().len(), 1_000_000);
+    }
+
     const SCENE: &str = "[materials.coke]\ntypes = [1]\nconductivity = 5000.0\n\n[surfaces.base]\nplane = { point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }\n";
 
     #[test]
