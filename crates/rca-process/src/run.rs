@@ -83,7 +83,7 @@ impl Default for RunOptions {
 /// Progress reported while running.
 #[derive(Clone, Debug)]
 pub enum RunEvent {
-    /// A row was written.
+    /// A frame's rows were written (also its `error` rows).
     Row {
         /// Its timestep.
         timestep: u64,
@@ -435,6 +435,7 @@ pub fn run(
                     summary.rows += lines.len();
                     summary.failed += 1;
                     summary.last_timestep = Some(timestep);
+                    on_event(RunEvent::Row { timestep });
                 }
                 Err(e) => {
                     out.flush().map_err(ProcessError::Output)?;

@@ -1,6 +1,11 @@
 //! `mpirun -np K rca process …`: frames are dealt round-robin to the ranks (frame k to rank
-//! k mod K), each rank processes its own with the usual pipeline, and rank 0 merges the rows
-//! in timestep order and writes the same CSV one process would.
+//! k mod K), each rank processes its own with the usual pipeline on a worker thread, and the
+//! main thread of rank 0 merges the ranks' frames by timestep and writes each as soon as every
+//! earlier one is in — the same CSV one process would write, streamed. Only main threads call
+//! MPI (`Threading::Funneled`).
+
+use std::io::Write;
+use std::sync::mpsc::{Receiver, TryRecvError};
 
 use anyhow::{Context, Result};
 use mpi::topology::Communicator;
@@ -16,10 +21,28 @@ pub struct World {
     pub size: usize,
 }
 
+/// One finished frame: its timestep and its CSV lines.
+pub type Chunk = (u64, Vec<u8>);
+
+/// What the other ranks reported at the end (rank 0 only).
+#[derive(Default)]
+pub struct Others {
+    /// Every other rank finished its frames.
+    pub ok: bool,
+    /// Frames written as `error` rows by the other ranks.
+    pub failed: usize,
+    /// Rows the other ranks wrote.
+    pub rows: usize,
+}
+
+const FRAME: u8 = 0;
+const DONE: u8 = 1;
+const FAILED: u8 = 2;
+
 impl World {
     /// Initialises MPI; `None` for a single process (plain `rca`, or `mpirun -np 1`).
     pub fn init() -> Option<World> {
-        let universe = mpi::initialize()?;
+        let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Funneled)?;
         let world = universe.world();
         let (rank, size) = (world.rank() as usize, world.size() as usize);
         (size > 1).then_some(World {
@@ -30,50 +53,109 @@ impl World {
         })
     }
 
-    /// Sends this rank's CSV (header + rows) and success flag to rank 0. On rank 0 returns
-    /// the merged CSV (rows of every rank in timestep order) and whether every rank succeeded.
-    pub fn gather_rows(&self, csv: Vec<u8>, ok: bool) -> Result<Option<(Vec<u8>, bool)>> {
+    /// Moves this rank's frames (`rx`, closed when its run ends) to rank 0 and, on rank 0,
+    /// writes `header` and then every rank's frames in timestep order into `out` as they
+    /// become contiguous. `finish` is called once `rx` is closed and returns whether this
+    /// rank's run succeeded, how many frames it wrote as errors and how many rows it wrote.
+    pub fn stream(
+        &self,
+        rx: Receiver<Chunk>,
+        finish: impl FnOnce() -> (bool, usize, usize),
+        header: &[u8],
+        out: &mut dyn Write,
+    ) -> Result<Others> {
         let root = self.world.process_at_rank(0);
         if self.rank != 0 {
-            root.send(&[u8::from(ok)][..]);
-            root.send(&csv[..]);
-            return Ok(None);
-        }
-        let mut parts = vec![(csv, ok)];
-        for r in 1..self.size {
-            let p = self.world.process_at_rank(r as i32);
-            let (flag, _) = p.receive_vec::<u8>();
-            let (bytes, _) = p.receive_vec::<u8>();
-            parts.push((bytes, flag.first() == Some(&1)));
-        }
-        let all_ok = parts.iter().all(|(_, ok)| *ok);
-        let mut header: Option<String> = None;
-        let mut rows: Vec<(u64, String)> = Vec::new();
-        for (bytes, _) in &parts {
-            let text = std::str::from_utf8(bytes).context("a rank sent rows that are not UTF-8")?;
-            let mut lines = text.lines();
-            if let Some(h) = lines.next() {
-                header.get_or_insert_with(|| h.to_string());
+            for (step, bytes) in rx {
+                let mut msg = Vec::with_capacity(9 + bytes.len());
+                msg.push(FRAME);
+                msg.extend_from_slice(&step.to_le_bytes());
+                msg.extend_from_slice(&bytes);
+                root.send(&msg[..]);
             }
-            for l in lines {
-                let step = l
-                    .split(',')
-                    .next()
-                    .and_then(|t| t.parse().ok())
-                    .context("a rank sent a row without a timestep")?;
-                rows.push((step, l.to_string()));
+            let (ok, failed, rows) = finish();
+            let mut msg = vec![if ok { DONE } else { FAILED }];
+            msg.extend_from_slice(&(failed as u64).to_le_bytes());
+            msg.extend_from_slice(&(rows as u64).to_le_bytes());
+            root.send(&msg[..]);
+            return Ok(Others::default());
+        }
+        out.write_all(header).context("writing the CSV")?;
+        out.flush().context("writing the CSV")?;
+        let k = self.size;
+        let mut queues: Vec<std::collections::VecDeque<Chunk>> = vec![Default::default(); k];
+        let mut done = vec![false; k];
+        let mut others = Others {
+            ok: true,
+            failed: 0,
+            rows: 0,
+        };
+        let mut finish = Some(finish);
+        loop {
+            let mut progress = false;
+            // This rank's frames.
+            if !done[0] {
+                match rx.try_recv() {
+                    Ok(c) => {
+                        queues[0].push_back(c);
+                        progress = true;
+                    }
+                    Err(TryRecvError::Disconnected) => {
+                        if let Some(f) = finish.take() {
+                            f();
+                        }
+                        done[0] = true;
+                        progress = true;
+                    }
+                    Err(TryRecvError::Empty) => {}
+                }
+            }
+            // The other ranks' messages.
+            while let Some(status) = self.world.any_process().immediate_probe() {
+                let src = status.source_rank();
+                let (msg, _) = self.world.process_at_rank(src).receive_vec::<u8>();
+                let src = src as usize;
+                let word = |m: &[u8], at: usize| {
+                    let mut b = [0u8; 8];
+                    b.copy_from_slice(&m[at..at + 8]);
+                    u64::from_le_bytes(b)
+                };
+                match msg.first() {
+                    Some(&FRAME) if msg.len() >= 9 => {
+                        queues[src].push_back((word(&msg, 1), msg[9..].to_vec()))
+                    }
+                    Some(&DONE) if msg.len() >= 17 => {
+                        others.failed += word(&msg, 1) as usize;
+                        others.rows += word(&msg, 9) as usize;
+                        done[src] = true;
+                    }
+                    Some(&FAILED) => {
+                        others.ok = false;
+                        done[src] = true;
+                    }
+                    _ => anyhow::bail!("rank {src} sent a malformed message"),
+                }
+                progress = true;
+            }
+            // Write every frame that no rank can still precede.
+            while (0..k).all(|r| done[r] || !queues[r].is_empty()) {
+                let Some(r) = (0..k)
+                    .filter(|&r| !queues[r].is_empty())
+                    .min_by_key(|&r| queues[r][0].0)
+                else {
+                    break;
+                };
+                if let Some((_, bytes)) = queues[r].pop_front() {
+                    out.write_all(&bytes).context("writing the CSV")?;
+                }
+                out.flush().context("writing the CSV")?;
+            }
+            if done.iter().all(|&d| d) && queues.iter().all(|q| q.is_empty()) {
+                return Ok(others);
+            }
+            if !progress {
+                std::thread::sleep(std::time::Duration::from_millis(1));
             }
         }
-        rows.sort_by_key(|(step, _)| *step);
-        let mut out = String::new();
-        if let Some(h) = header {
-            out.push_str(&h);
-            out.push('\n');
-        }
-        for (_, l) in rows {
-            out.push_str(&l);
-            out.push('\n');
-        }
-        Ok(Some((out.into_bytes(), all_ok)))
     }
 }

@@ -332,9 +332,9 @@ fn execute(
     let mpi_world = crate::mpi_run::World::init();
     #[cfg(feature = "mpi")]
     if let Some(w) = &mpi_world {
-        if a.resume || opts.vtk.is_some() {
+        if a.resume || a.follow || opts.vtk.is_some() {
             anyhow::bail!(
-                "--resume and --vtk are not supported under MPI yet; run them in one process"
+                "--resume, --follow and --vtk are not supported under MPI yet; run them in one process"
             );
         }
         opts.partition = Some((w.rank, w.size));
@@ -373,25 +373,9 @@ fn execute(
 
     #[cfg(feature = "mpi")]
     if let Some(world) = &mpi_world {
-        // Each rank keeps its rows in memory; rank 0 merges and writes them.
-        let mut mine = Vec::new();
-        let result = pool.install(|| run(scene, &inputs, &opts, &mut mine, &on_event));
-        if let Some(b) = &bar {
-            b.finish_and_clear();
-        }
-        if let Some((csv, all_ok)) = world.gather_rows(mine, result.is_ok())? {
-            match &a.output {
-                Some(path) => std::fs::write(path, &csv)
-                    .with_context(|| format!("writing {}", path.display()))?,
-                None => std::io::stdout()
-                    .write_all(&csv)
-                    .context("writing the CSV")?,
-            }
-            if !all_ok && result.is_ok() {
-                anyhow::bail!("another MPI rank failed (its error is printed above)");
-            }
-        }
-        return outcome(result?, quiet);
+        return mpi_execute(
+            world, a, scene, &inputs, &mut opts, &table, &pool, &on_event, quiet,
+        );
     }
 
     // Where rows go, and what to do with the file at the end.
@@ -603,4 +587,101 @@ pub fn inspect(a: InspectArgs) -> Result<ExitCode> {
         print!("{}", rca_process::inspect_file(f)?);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A `Write` into a shared buffer: the worker thread writes a frame's lines, the progress
+/// callback takes them as one chunk.
+#[cfg(feature = "mpi")]
+struct SharedSink(Arc<std::sync::Mutex<Vec<u8>>>);
+
+#[cfg(feature = "mpi")]
+impl Write for SharedSink {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        self.0
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .extend_from_slice(b);
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The run under MPI: this rank's frames on a worker thread, streamed to rank 0, which writes
+/// them in timestep order as they come.
+#[cfg(feature = "mpi")]
+fn mpi_execute(
+    world: &crate::mpi_run::World,
+    a: &RunArgs,
+    scene: &Scene,
+    inputs: &Inputs,
+    opts: &mut RunOptions,
+    table: &Table,
+    pool: &rayon::ThreadPool,
+    on_event: &(dyn Fn(RunEvent) + Sync),
+    quiet: bool,
+) -> Result<ExitCode> {
+    opts.partition = Some((world.rank, world.size));
+    opts.header = false;
+    let header = format!("{}\n", table.header().join(","));
+    let buf = Arc::new(std::sync::Mutex::new(Vec::<u8>::new()));
+    let (tx, rx) = std::sync::mpsc::channel::<crate::mpi_run::Chunk>();
+    let mut rename = None;
+    let mut out: Box<dyn Write> = match (&a.output, world.rank) {
+        (_, r) if r != 0 => Box::new(std::io::sink()),
+        (None, _) => Box::new(std::io::stdout()),
+        (Some(path), _) => {
+            let mut tmp = path.as_os_str().to_owned();
+            tmp.push(".partial");
+            let tmp = PathBuf::from(tmp);
+            let f = std::fs::File::create(&tmp)
+                .with_context(|| format!("creating {}", tmp.display()))?;
+            rename = Some((tmp, path.clone()));
+            Box::new(f)
+        }
+    };
+    let opts = &*opts;
+    let mut result: Option<Result<RunSummary>> = None;
+    let others = std::thread::scope(|s| {
+        let sink_buf = buf.clone();
+        let handle = s.spawn(move || {
+            let on_frame = |ev: RunEvent| {
+                if let RunEvent::Row { timestep } = &ev {
+                    let bytes = std::mem::take(&mut *buf.lock().unwrap_or_else(|p| p.into_inner()));
+                    let _ = tx.send((*timestep, bytes));
+                }
+                on_event(ev);
+            };
+            pool.install(|| run(scene, inputs, opts, SharedSink(sink_buf), &on_frame))
+        });
+        let finish = || {
+            let r: Result<RunSummary> = match handle.join() {
+                Ok(r) => r.map_err(Into::into),
+                Err(_) => Err(anyhow::anyhow!(
+                    "the worker thread of rank {} panicked",
+                    world.rank
+                )),
+            };
+            let status = r
+                .as_ref()
+                .map_or((false, 0, 0), |s| (true, s.failed, s.rows));
+            result = Some(r);
+            status
+        };
+        world.stream(rx, finish, header.as_bytes(), &mut out)
+    });
+    drop(out);
+    if let Some((tmp, path)) = rename {
+        std::fs::rename(&tmp, &path)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+    }
+    let others = others?;
+    let mut summary = result.unwrap_or_else(|| Err(anyhow::anyhow!("the run did not finish")))?;
+    if world.rank == 0 && !others.ok {
+        anyhow::bail!("another MPI rank failed (its error is printed above)");
+    }
+    summary.failed += others.failed;
+    summary.rows += others.rows;
+    outcome(summary, quiet || world.rank != 0)
 }
