@@ -21,7 +21,7 @@ peak() {  # peak RSS (kB) and wall time (s) of a command
         [ -n "$v" ] && [ "$v" -gt "$hw" ] && hw=$v
         sleep 0.2
     done
-    wait "$pid"; local rc=$?
+    local rc=0; wait "$pid" || rc=$?
     local e; e=$(date +%s.%N)
     echo "$hw $(echo "$e - $s" | bc) $rc $(wc -l < "$log.out")"
     rm -f "$log" "$log.out"
@@ -32,7 +32,8 @@ for th in 1 2; do
     read -r hw wall rc lines < <(peak target/release/rca process "$work/plain" --cathode electrode --anode base --threads "$th" --quiet)
     echo "plain threads=$th: peak RSS $hw kB, wall $wall s, exit $rc, $lines lines"
 done
-mkdir -p "$work/gz"; cp "$work/plain/scene.toml" "$work/gz/"
+mkdir -p "$work/gz"
+sed 's/"atoms_\*\.liggghts"/"atoms_*.liggghts.gz"/' "$work/plain/scene.toml" > "$work/gz/scene.toml"
 for f in "$work"/plain/*.liggghts; do gzip -1 -c "$f" > "$work/gz/$(basename "$f").gz"; done
 echo "gzipped: $(du -sb "$work/gz" | cut -f1) bytes"
 for th in 1 2; do
