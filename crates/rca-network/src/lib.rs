@@ -142,7 +142,10 @@ impl ContactNetwork {
             .filter(|&(a, b, _)| a != b)
             .map(|(a, b, g)| if a < b { (a, b, g) } else { (b, a, g) })
             .collect();
-        edges.sort_unstable_by_key(|x| (x.0, x.1));
+        // Contact lists usually arrive sorted (the contact search emits them so).
+        if !edges.is_sorted_by_key(|x| (x.0, x.1)) {
+            edges.sort_unstable_by_key(|x| (x.0, x.1));
+        }
         let mut dedup: Vec<(usize, usize, f64)> = Vec::with_capacity(edges.len());
         for e in edges {
             match dedup.last_mut() {
@@ -188,7 +191,11 @@ impl ContactNetwork {
             .collect();
         let mut alive = vec![true; m];
         let (mut n_dangling, mut n_series) = (0, 0);
-        // (`prune = false` keeps the component whole, for field output.)
+        // (`prune = false` keeps the component whole, for field output.) Each pass costs a
+        // full sweep of the network while later passes remove ever fewer nodes (in a burden
+        // frame: 55 %, 18 %, 7 %, 3 %, 1 %, …, over a dozen passes), so passes stop once one
+        // removes less than 2 % of what is left: the rest is cheaper for the solver.
+        let mut remaining = m - 2;
         if prune {
             loop {
                 let dropped = prune_dangling(m, &edges, &mut alive);
@@ -197,9 +204,11 @@ impl ContactNetwork {
                 edges = reduced;
                 n_dangling += dropped;
                 n_series += eliminated;
-                if dropped == 0 && eliminated == 0 {
+                let removed = dropped + eliminated;
+                if removed == 0 || removed * 50 < remaining {
                     break;
                 }
+                remaining -= removed;
             }
         }
 

@@ -74,7 +74,8 @@ pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize, f64)], alive: &mu
 /// Replaces every maximal chain of free degree-2 nodes by one edge whose resistance is the
 /// chain's summed resistance (a double-double sum, so a chain of a million contacts keeps its
 /// digits). A chain that closes on itself carries no current and is dropped. Returns the new
-/// edge list (parallel edges merged) and the number of nodes eliminated.
+/// edge list (sorted by node pair, parallel edges merged) and the number of nodes
+/// eliminated. `edges` must be sorted by node pair.
 pub(crate) fn eliminate_series(
     n: usize,
     edges: &[(usize, usize, f64)],
@@ -133,18 +134,28 @@ pub(crate) fn eliminate_series(
             out.push((a, b, 1.0 / resistance.value()));
         }
     }
-    for (k, &e) in edges.iter().enumerate() {
-        if !used[k] {
-            out.push(e);
-        }
-    }
+    // `edges` is sorted by (a, b) (the caller's invariant), so the edges kept are too: only
+    // the few new chain edges need sorting, then one merge.
     out.sort_unstable_by_key(|&(a, b, _)| (a, b));
-    let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(out.len());
-    for e in out {
-        match merged.last_mut() {
-            Some(last) if last.0 == e.0 && last.1 == e.1 => last.2 += e.2,
-            _ => merged.push(e),
+    let kept = edges.iter().enumerate().filter(|&(k, _)| !used[k]).map(|(_, &e)| e);
+    let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(out.len() + edges.len());
+    let mut push = |e: (usize, usize, f64)| match merged.last_mut() {
+        Some(last) if last.0 == e.0 && last.1 == e.1 => last.2 += e.2,
+        _ => merged.push(e),
+    };
+    let mut chains = out.into_iter().peekable();
+    for e in kept {
+        while let Some(&c) = chains.peek() {
+            if (c.0, c.1) <= (e.0, e.1) {
+                push(c);
+                chains.next();
+            } else {
+                break;
+            }
         }
+        push(e);
     }
+    chains.for_each(&mut push);
+    debug_assert!(merged.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)));
     (merged, eliminated)
 }
