@@ -272,6 +272,15 @@ fn for_rows<'a>(
     Ok(())
 }
 
+/// Rows to reserve for a frame whose header announces `h.n_rows` rows of `width` columns: no
+/// more than the bytes after the header can hold (a row of `width` tokens takes at least
+/// `2·width` bytes with its separators and newline), so a corrupt row count is reported as a
+/// truncated frame instead of exhausting memory.
+fn row_capacity(raw: &RawFrame, h: &Header, width: usize) -> usize {
+    let data = raw.bytes.len().saturating_sub(h.data_offset);
+    h.n_rows.min(data / (2 * width.max(1)) + 1)
+}
+
 fn bad_number(raw: &RawFrame, line: usize, what: &str, tok: &[u8]) -> DumpError {
     DumpError::syntax(
         &raw.path,
@@ -290,7 +299,7 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
     let h = header_of(raw, DumpKind::Atoms)?;
     let cols = AtomColumns::find(&h.columns)
         .map_err(|m| DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, m))?;
-    let n = h.n_rows;
+    let n = row_capacity(raw, &h, cols.width);
     let mut ids = Vec::with_capacity(n);
     let mut types = Vec::with_capacity(n);
     let mut pos = Vec::with_capacity(n);
@@ -394,7 +403,7 @@ fn parse_local(
             ),
         ));
     }
-    let n = h.n_rows;
+    let n = row_capacity(raw, &h, layout.width);
     let mut ids = [Vec::with_capacity(n), Vec::with_capacity(n)];
     let mut delta = layout.delta.map(|_| Vec::with_capacity(n));
     let mut pos = (want_pos && layout.pos.is_some()).then(|| Vec::with_capacity(n));
@@ -548,6 +557,40 @@ mod tests {
         assert!(t.is_truncated(), "{t}");
         let t = parse_atoms(&raw(&format!("{HEAD}1 1 0 0 0 0.01 0\n"), true)).unwrap_err();
         assert!(t.is_truncated(), "{t}");
+    }
+
+    /// A header announcing more rows than could fit in memory made the parsers reserve that
+    /// many rows up front: a `capacity overflow` panic, or for ~1e12 rows an allocation
+    /// failure that aborts the process (reproduced with the `fuzz/` atom_dump target), instead
+    /// of a truncated frame.
+    #[test]
+    fn huge_row_count_is_truncation_not_allocation() {
+        for count in [
+            "4611686018427387904",
+            "999999999999",
+            "18446744073709551615",
+        ] {
+            let text =
+                HEAD.replace("ATOMS\n2\n", &format!("ATOMS\n{count}\n")) + "1 1 0 0 0 0.01 0\n";
+            let e = parse_atoms(&raw(&text, true)).unwrap_err();
+            assert!(e.is_truncated(), "{e}");
+            let e = parse_atoms(&raw(&text, false)).unwrap_err();
+            assert!(e.is_truncated(), "{e}");
+        }
+        let pl = LocalLayout::from_keywords(LocalSource::Pair, &["id", "delta"]).unwrap();
+        let wl = LocalLayout::from_keywords(LocalSource::Wall, &["pos", "id"]).unwrap();
+        for (layout, cols) in [(&pl, 4), (&wl, 9)] {
+            let names: Vec<String> = (1..=cols).map(|k| format!("c_p[{k}]")).collect();
+            let text = format!(
+                "ITEM: TIMESTEP\n9\nITEM: NUMBER OF ENTRIES\n4611686018427387904\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ENTRIES {}\n{}\n",
+                names.join(" "),
+                vec!["1"; cols].join(" ")
+            );
+            let e = parse_pairs(&raw(&text, true), layout).unwrap_err();
+            assert!(e.is_truncated(), "{e}");
+            let e = parse_walls(&raw(&text, true), layout).unwrap_err();
+            assert!(e.is_truncated(), "{e}");
+        }
     }
 
     #[test]

@@ -49,6 +49,10 @@ fn number(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Most values of an `A..B:N` range (each value is a whole run over the frames; the cap
+/// keeps a mistyped `N` from exhausting memory before anything runs).
+const MAX_RANGE_VALUES: usize = 1_000_000;
+
 /// Parses a value list (see [`parse_sweep`]).
 pub fn parse_values(s: &str) -> Result<Vec<f64>, String> {
     let Some((a, rest)) = s.split_once("..") else {
@@ -77,6 +81,11 @@ pub fn parse_values(s: &str) -> Result<Vec<f64>, String> {
     }
     if n < 2 {
         return Err("a range needs at least 2 values".to_string());
+    }
+    if n > MAX_RANGE_VALUES {
+        return Err(format!(
+            "a range has at most {MAX_RANGE_VALUES} values, not {n}"
+        ));
     }
     if log && !(a > 0.0 && b > 0.0) {
         return Err("a log range needs positive ends".to_string());
@@ -168,10 +177,15 @@ mod tests {
 
     /// `A..B:N` reserved N values before checking N: `1..2:99999999999` aborted the process
     /// (allocation failure) and `1..2:4611686018427387904` panicked (`capacity overflow`).
-    /// Found with the `fuzz/` scene target (its `# --set SPEC` line).
+    /// Found by the `fuzz/` scene target (its `# --set SPEC` line).
     #[test]
     fn huge_range_count_is_an_error() {
-        for n in ["4611686018427387904", "99999999999", "18446744073709551615", "1000001"] {
+        for n in [
+            "4611686018427387904",
+            "99999999999",
+            "18446744073709551615",
+            "1000001",
+        ] {
             let e = parse_values(&format!("1..2:{n}")).unwrap_err();
             assert!(e.contains("at most"), "{e}");
         }
