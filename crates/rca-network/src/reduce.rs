@@ -137,7 +137,11 @@ pub(crate) fn eliminate_series(
     // `edges` is sorted by (a, b) (the caller's invariant), so the edges kept are too: only
     // the few new chain edges need sorting, then one merge.
     out.sort_unstable_by_key(|&(a, b, _)| (a, b));
-    let kept = edges.iter().enumerate().filter(|&(k, _)| !used[k]).map(|(_, &e)| e);
+    let kept = edges
+        .iter()
+        .enumerate()
+        .filter(|&(k, _)| !used[k])
+        .map(|(_, &e)| e);
     let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(out.len() + edges.len());
     let mut push = |e: (usize, usize, f64)| match merged.last_mut() {
         Some(last) if last.0 == e.0 && last.1 == e.1 => last.2 += e.2,
@@ -156,6 +160,10 @@ pub(crate) fn eliminate_series(
         push(e);
     }
     chains.for_each(&mut push);
-    debug_assert!(merged.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)));
+    debug_assert!(
+        merged
+            .windows(2)
+            .all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1))
+    );
     (merged, eliminated)
 }
