@@ -11,8 +11,6 @@ mod reduce;
 
 use rca_solver::{GroundedNetwork, GroundedNetworkBuilder, SolveError, Terminal};
 
-use crate::reduce::{eliminate_series, prune_dangling};
-
 /// How a particle is attached to an electrode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Attachment {
@@ -84,27 +82,65 @@ impl ContactNetwork {
     /// so the solution has a potential for each of them — for field output, at a higher
     /// solve cost.
     pub fn reduce_with(&self, prune: bool) -> Result<(Reduction, ReductionStats), SolveError> {
-        let n = self.n_nodes;
+        self.plan(prune)?.apply(self)
+    }
+
+    /// Conductances of the edges, then of the conductance attachments (cathode, then anode),
+    /// in order: the inputs of a [`ReductionPlan`].
+    fn conductances(&self) -> Vec<f64> {
         let attached = self
             .cathode
             .iter()
             .chain(&self.anode)
-            .filter_map(|&(row, a)| match a {
-                Attachment::Conductance(g) => Some((row, row, g)),
+            .filter_map(|&(_, a)| match a {
+                Attachment::Conductance(g) => Some(g),
                 Attachment::Ideal => None,
             });
-        for (edge, (a, b, g)) in self.edges.iter().copied().chain(attached).enumerate() {
-            let bad_node = a as usize >= n || b as usize >= n;
-            let is_edge = edge < self.edges.len();
-            if !(g.is_finite() && g > 0.0) || bad_node || (is_edge && a == b) {
-                return Err(SolveError::BadEdge {
-                    edge,
-                    a: a as usize,
-                    b: b as usize,
-                    g,
-                });
+        self.edges.iter().map(|e| e.2).chain(attached).collect()
+    }
+
+    /// The reduction's topology: what is open, shorted, dropped or merged, and the recipe that
+    /// makes the reduced conductances from the contacts'. It depends on which nodes touch and
+    /// which attachments are ideal, never on the conductance values, so one plan serves every
+    /// network with the same contacts ([`ReductionPlan::matches`]).
+    pub fn plan(&self, prune: bool) -> Result<ReductionPlan, SolveError> {
+        let n = self.n_nodes;
+        let bad = |edge: usize, a: u32, b: u32, g: f64| SolveError::BadEdge {
+            edge,
+            a: a as usize,
+            b: b as usize,
+            g,
+        };
+        for (k, &(a, b, g)) in self.edges.iter().enumerate() {
+            if a as usize >= n || b as usize >= n || a == b {
+                return Err(bad(k, a, b, g));
             }
         }
+        let mut item = self.edges.len();
+        for &(row, a) in self.cathode.iter().chain(&self.anode) {
+            let g = match a {
+                Attachment::Conductance(g) => g,
+                Attachment::Ideal => f64::NAN,
+            };
+            if row as usize >= n {
+                return Err(bad(item, row, row, g));
+            }
+            if matches!(a, Attachment::Conductance(_)) {
+                item += 1;
+            }
+        }
+        let key = |list: &[(u32, Attachment)]| -> Vec<(u32, bool)> {
+            list.iter()
+                .map(|&(r, a)| (r, a == Attachment::Ideal))
+                .collect()
+        };
+        let mut plan = ReductionPlan {
+            edges: self.edges.iter().map(|&(a, b, _)| (a, b)).collect(),
+            cathode: key(&self.cathode),
+            anode: key(&self.anode),
+            prune,
+            outcome: PlanOutcome::Open,
+        };
         // Graph nodes: 0 = cathode, 1 = anode, 2 + k = row k.
         let g_of = |row: u32| row as usize + 2;
         // Ideal attachments map rows onto the electrode node.
@@ -119,48 +155,58 @@ impl ContactNetwork {
             }
         }
         if let Some(node) = ideal.iter().position(|f| f[0] && f[1]) {
-            return Ok((
-                Reduction::Short { node: node as u32 },
-                ReductionStats::default(),
-            ));
+            plan.outcome = PlanOutcome::Short { node: node as u32 };
+            return Ok(plan);
         }
-        // All edges in graph-node space, electrodes included, parallel edges merged.
-        let mut all: Vec<(usize, usize, f64)> =
+        // All edges in graph-node space, electrodes included, with the input they come from.
+        let mut all: Vec<(usize, usize, u32)> =
             Vec::with_capacity(self.edges.len() + self.cathode.len() + self.anode.len());
-        for &(a, b, g) in &self.edges {
-            all.push((merged[g_of(a)], merged[g_of(b)], g));
+        for (k, &(a, b, _)) in self.edges.iter().enumerate() {
+            all.push((merged[g_of(a)], merged[g_of(b)], k as u32));
         }
+        let mut item = self.edges.len() as u32;
         for (t, list) in [&self.cathode, &self.anode].into_iter().enumerate() {
             for &(row, a) in list {
-                if let Attachment::Conductance(g) = a {
-                    all.push((merged[g_of(row)], t, g));
+                if let Attachment::Conductance(_) = a {
+                    all.push((merged[g_of(row)], t, item));
+                    item += 1;
                 }
             }
         }
-        let mut edges: Vec<(usize, usize, f64)> = all
+        let mut all: Vec<(usize, usize, u32)> = all
             .into_iter()
             .filter(|&(a, b, _)| a != b)
-            .map(|(a, b, g)| if a < b { (a, b, g) } else { (b, a, g) })
+            .map(|(a, b, k)| if a < b { (a, b, k) } else { (b, a, k) })
             .collect();
         // Contact lists usually arrive sorted (the contact search emits them so).
-        if !edges.is_sorted_by_key(|x| (x.0, x.1)) {
-            edges.sort_unstable_by_key(|x| (x.0, x.1));
+        if !all.is_sorted_by_key(|x| (x.0, x.1)) {
+            all.sort_unstable_by_key(|x| (x.0, x.1));
         }
-        let mut dedup: Vec<(usize, usize, f64)> = Vec::with_capacity(edges.len());
-        for e in edges {
-            match dedup.last_mut() {
-                Some(last) if last.0 == e.0 && last.1 == e.1 => last.2 += e.2,
-                _ => dedup.push(e),
+        // Parallel edges merged: one pass from inputs to distinct node pairs.
+        let mut passes = Vec::new();
+        let mut first = reduce::Pass::select(std::iter::empty());
+        let mut edges: Vec<(usize, usize)> = Vec::with_capacity(all.len());
+        for &(a, b, k) in &all {
+            first.parts.push(reduce::Part::Edge(k));
+            let end = first.parts.len() as u32;
+            if edges.last() == Some(&(a, b)) {
+                // Another contact between the same two nodes: the edge grows by one part.
+                if let Some(last) = first.out_start.last_mut() {
+                    *last = end;
+                }
+            } else {
+                edges.push((a, b));
+                first.out_start.push(end);
             }
         }
-        let edges = dedup;
+        passes.push(first);
 
         let mut uf = UnionFind::<usize>::new(n + 2);
-        for &(a, b, _) in &edges {
+        for &(a, b) in &edges {
             uf.union(a, b);
         }
         if !uf.equiv(CATHODE, ANODE) {
-            return Ok((Reduction::Open, ReductionStats::default()));
+            return Ok(plan);
         }
 
         let root = uf.find(CATHODE);
@@ -169,10 +215,9 @@ impl ContactNetwork {
             .collect();
         let n_component = alive.iter().filter(|&&a| a).count();
 
-        // Dangling trees and series chains, until neither changes anything: eliminating a
-        // chain that closes on itself can leave a new dangling tree behind.
         // From here on only the component's nodes are numbered (terminals stay 0 and 1), so
-        // the work is proportional to the network, not to the particles of the frame.
+        // the work is proportional to the network, not to the particles of the frame. The
+        // numbering is monotonic, so the edge list stays sorted.
         let mut compact = vec![usize::MAX; n + 2];
         let mut original = vec![CATHODE, ANODE];
         compact[CATHODE] = CATHODE;
@@ -184,23 +229,39 @@ impl ContactNetwork {
             }
         }
         let m = original.len();
-        let mut edges: Vec<(usize, usize, f64)> = edges
-            .into_iter()
-            .filter(|&(a, b, _)| (a < 2 || alive[a]) && (b < 2 || alive[b]))
-            .map(|(a, b, g)| (compact[a], compact[b], g))
+        let in_component: Vec<usize> = (0..edges.len())
+            .filter(|&k| {
+                let (a, b) = edges[k];
+                (a < 2 || alive[a]) && (b < 2 || alive[b])
+            })
             .collect();
+        let mut edges: Vec<(usize, usize)> = in_component
+            .iter()
+            .map(|&k| (compact[edges[k].0], compact[edges[k].1]))
+            .collect();
+        passes.push(reduce::Pass::select(in_component.into_iter()));
         let mut alive = vec![true; m];
         let (mut n_dangling, mut n_series) = (0, 0);
-        // (`prune = false` keeps the component whole, for field output.) Each pass costs a
-        // full sweep of the network while later passes remove ever fewer nodes (in a burden
-        // frame: 55 %, 18 %, 7 %, 3 %, 1 %, …, over a dozen passes), so passes stop once one
-        // removes less than 2 % of what is left: the rest is cheaper for the solver.
+        // Dangling trees and series chains, until neither changes much: eliminating a chain
+        // that closes on itself can leave a new dangling tree behind. (`prune = false` keeps
+        // the component whole, for field output.) Each pass costs a full sweep of the network
+        // while later passes remove ever fewer nodes (in a burden frame: 55 %, 18 %, 7 %, 3 %,
+        // 1 %, …, over a dozen passes), so passes stop once one removes less than 2 % of what
+        // is left: the rest is cheaper for the solver.
         let mut remaining = m - 2;
         if prune {
             loop {
-                let dropped = prune_dangling(m, &edges, &mut alive);
-                edges.retain(|&(a, b, _)| (a < 2 || alive[a]) && (b < 2 || alive[b]));
-                let (reduced, eliminated) = eliminate_series(m, &edges, &mut alive);
+                let dropped = reduce::prune_dangling(m, &edges, &mut alive);
+                let kept: Vec<usize> = (0..edges.len())
+                    .filter(|&k| {
+                        let (a, b) = edges[k];
+                        (a < 2 || alive[a]) && (b < 2 || alive[b])
+                    })
+                    .collect();
+                let retained: Vec<(usize, usize)> = kept.iter().map(|&k| edges[k]).collect();
+                let (reduced, pass, eliminated) =
+                    reduce::eliminate_series(m, &retained, &mut alive);
+                passes.push(pass.remap(&kept));
                 edges = reduced;
                 n_dangling += dropped;
                 n_series += eliminated;
@@ -220,25 +281,19 @@ impl ContactNetwork {
                 nodes.push((original[v] - 2) as u32);
             }
         }
-        let mut b: GroundedNetworkBuilder = GroundedNetwork::builder(nodes.len());
-        for &(x, y, g) in &edges {
+        let mut ops = Vec::with_capacity(edges.len());
+        for (k, &(x, y)) in edges.iter().enumerate() {
+            let k = k as u32;
             match (x, y) {
-                (CATHODE, ANODE) => {
-                    b.direct(g);
-                }
+                (CATHODE, ANODE) => ops.push(BuildOp::Direct(k)),
                 (t @ (CATHODE | ANODE), v) | (v, t @ (CATHODE | ANODE)) => {
                     if alive[v] {
-                        let term = if t == CATHODE {
-                            Terminal::Source
-                        } else {
-                            Terminal::Sink
-                        };
-                        b.terminal_edge(index[v] as usize, term, g);
+                        ops.push(BuildOp::Terminal(index[v], t == CATHODE, k));
                     }
                 }
                 (v, w) => {
                     if alive[v] && alive[w] {
-                        b.edge(index[v] as usize, index[w] as usize, g);
+                        ops.push(BuildOp::Edge(index[v], index[w], k));
                     }
                 }
             }
@@ -249,9 +304,143 @@ impl ContactNetwork {
             n_series,
             n_network: nodes.len(),
         };
-        // Pruning keeps only the cathode–anode component, so no node floats here.
-        let grounded = b.build()?;
-        Ok((Reduction::Connected { grounded, nodes }, stats))
+        plan.outcome = PlanOutcome::Connected {
+            passes,
+            ops,
+            nodes,
+            stats,
+        };
+        Ok(plan)
+    }
+}
+
+/// One edge of the reduced system, by its index in the last pass's output.
+#[derive(Clone, Copy, Debug)]
+enum BuildOp {
+    /// A direct cathode–anode conductance.
+    Direct(u32),
+    /// `(unknown, to the cathode?, edge)`.
+    Terminal(u32, bool, u32),
+    /// `(unknown, unknown, edge)`.
+    Edge(u32, u32, u32),
+}
+
+#[derive(Clone, Debug)]
+enum PlanOutcome {
+    Open,
+    Short {
+        node: u32,
+    },
+    Connected {
+        passes: Vec<reduce::Pass>,
+        ops: Vec<BuildOp>,
+        nodes: Vec<u32>,
+        stats: ReductionStats,
+    },
+}
+
+/// The topology of a reduction and the recipe of its conductances ([`ContactNetwork::plan`]):
+/// applied to any network with the same contacts and the same ideal attachments, it gives
+/// exactly what [`ContactNetwork::reduce`] gives (which is `plan` then `apply`), without the
+/// graph work — for sweeps, where only conductances change.
+#[derive(Clone, Debug)]
+pub struct ReductionPlan {
+    edges: Vec<(u32, u32)>,
+    cathode: Vec<(u32, bool)>,
+    anode: Vec<(u32, bool)>,
+    prune: bool,
+    outcome: PlanOutcome,
+}
+
+impl ReductionPlan {
+    /// Whether `net` has this plan's contacts and attachments (in the same order) and
+    /// `prune` setting, so that [`apply`](Self::apply) is valid for it.
+    pub fn matches(&self, net: &ContactNetwork, prune: bool) -> bool {
+        let same = |list: &[(u32, Attachment)], key: &[(u32, bool)]| {
+            list.len() == key.len()
+                && list
+                    .iter()
+                    .zip(key)
+                    .all(|(&(r, a), &(kr, ki))| r == kr && (a == Attachment::Ideal) == ki)
+        };
+        self.prune == prune
+            && net.edges.len() == self.edges.len()
+            && net
+                .edges
+                .iter()
+                .zip(&self.edges)
+                .all(|(e, k)| (e.0, e.1) == *k)
+            && same(&net.cathode, &self.cathode)
+            && same(&net.anode, &self.anode)
+    }
+
+    /// The reduction of `net` (which must [`match`](Self::matches) this plan).
+    pub fn apply(&self, net: &ContactNetwork) -> Result<(Reduction, ReductionStats), SolveError> {
+        let g = net.conductances();
+        // Conductances are checked first, whatever the outcome, as the items were numbered.
+        let mut rows = net.edges.iter().map(|e| (e.0, e.1)).chain(
+            net.cathode
+                .iter()
+                .chain(&net.anode)
+                .filter(|(_, a)| *a != Attachment::Ideal)
+                .map(|&(r, _)| (r, r)),
+        );
+        for (edge, &v) in g.iter().enumerate() {
+            let (a, b) = rows.next().unwrap_or((0, 0));
+            if !(v.is_finite() && v > 0.0) {
+                return Err(SolveError::BadEdge {
+                    edge,
+                    a: a as usize,
+                    b: b as usize,
+                    g: v,
+                });
+            }
+        }
+        match &self.outcome {
+            PlanOutcome::Open => Ok((Reduction::Open, ReductionStats::default())),
+            PlanOutcome::Short { node } => {
+                Ok((Reduction::Short { node: *node }, ReductionStats::default()))
+            }
+            PlanOutcome::Connected {
+                passes,
+                ops,
+                nodes,
+                stats,
+            } => {
+                let mut g = g;
+                for p in passes {
+                    g = p.apply(&g);
+                }
+                let mut b: GroundedNetworkBuilder = GroundedNetwork::builder(nodes.len());
+                for &op in ops {
+                    match op {
+                        BuildOp::Direct(k) => {
+                            b.direct(g[k as usize]);
+                        }
+                        BuildOp::Terminal(v, source, k) => {
+                            let t = if source {
+                                Terminal::Source
+                            } else {
+                                Terminal::Sink
+                            };
+                            b.terminal_edge(v as usize, t, g[k as usize]);
+                        }
+                        BuildOp::Edge(v, w, k) => {
+                            b.edge(v as usize, w as usize, g[k as usize]);
+                        }
+                    }
+                }
+                // Pruning keeps only the cathode–anode component, so no node floats here.
+                let grounded = b.build()?;
+                Ok((
+                    Reduction::Connected {
+                        grounded,
+                        nodes: nodes.clone(),
+                    },
+                    *stats,
+                ))
+            }
+        }
     }
 }
 
@@ -377,6 +566,85 @@ mod tests {
         let r = resistance(&net).0.unwrap();
         let err = (r - exact.value()).abs() / exact.value();
         assert!(err < 1e-15, "{err:e}");
+    }
+
+    #[test]
+    fn a_plan_replays_exactly_for_new_conductances() {
+        // A random contact network with chains, trees, parallel paths and attachments.
+        let mut x = 0x853c_49e6_748f_ea9bu64;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let n = 3000u32;
+        let mut edges = Vec::new();
+        for k in 1..n {
+            edges.push(((rnd() % u64::from(k)) as u32, k, 1.0));
+        }
+        for _ in 0..800 {
+            let (a, b) = ((rnd() % u64::from(n)) as u32, (rnd() % u64::from(n)) as u32);
+            if a != b {
+                edges.push((a.min(b), a.max(b), 1.0));
+            }
+        }
+        let cathode: Vec<(u32, Attachment)> = (0..40)
+            .map(|k| (k * 7, Attachment::Conductance(1.0)))
+            .chain([(5, Attachment::Ideal)])
+            .collect();
+        let anode: Vec<(u32, Attachment)> = (0..40)
+            .map(|k| (n - 1 - k * 11, Attachment::Conductance(1.0)))
+            .collect();
+        let mut net = ContactNetwork {
+            n_nodes: n as usize,
+            edges,
+            cathode,
+            anode,
+        };
+        let plan = net.plan(true).unwrap();
+        let solve = |r: Reduction| match r {
+            Reduction::Connected { grounded, .. } => {
+                grounded
+                    .solve(&SolveOptions::default())
+                    .unwrap()
+                    .resistance_ohm
+            }
+            other => panic!("{other:?}"),
+        };
+        for round in 0..3 {
+            // New conductances over eight decades, same contacts.
+            for e in &mut net.edges {
+                e.2 = 10f64.powf((rnd() % 8000) as f64 / 1000.0 - 4.0);
+            }
+            for (_, a) in net.cathode.iter_mut().chain(net.anode.iter_mut()) {
+                if let Attachment::Conductance(g) = a {
+                    *g = 10f64.powf((rnd() % 4000) as f64 / 1000.0 - 2.0);
+                }
+            }
+            assert!(plan.matches(&net, true));
+            let (fresh, s1) = net.reduce().unwrap();
+            let (replayed, s2) = plan.apply(&net).unwrap();
+            assert_eq!(s1, s2);
+            assert!(s2.n_series > 0 && s2.n_dangling > 0, "{s2:?}");
+            let (a, b) = (solve(fresh), solve(replayed));
+            assert_eq!(a.to_bits(), b.to_bits(), "round {round}: {a} vs {b}");
+        }
+        // Another topology does not match.
+        let mut other = net.clone();
+        other.edges[10].1 = (other.edges[10].1 + 1) % n;
+        assert!(!plan.matches(&other, true));
+        let mut other = net.clone();
+        other.anode[0].1 = Attachment::Ideal;
+        assert!(!plan.matches(&other, true));
+        assert!(!plan.matches(&net, false));
+        // A bad conductance is still caught when a plan is replayed.
+        let mut bad = net.clone();
+        bad.edges[3].2 = f64::NAN;
+        assert!(matches!(
+            plan.apply(&bad),
+            Err(SolveError::BadEdge { edge: 3, .. })
+        ));
     }
 
     #[test]

@@ -3,8 +3,99 @@
 //!
 //! Graph nodes 0 and 1 are the terminals; nodes `≥ 2` are free and `alive[v]` says whether
 //! they are still in the network. Edge lists hold each node pair once (parallel edges merged).
+//!
+//! Everything here works on the topology only and records, as a [`Pass`], how each new edge's
+//! conductance is made from the old ones, so that a network whose conductances change but
+//! whose contacts do not (a sweep) replays the recipe instead of reducing again.
 
 use rca_solver::compensated::Dd;
+
+/// One ingredient of an edge: an edge of the previous array, or a series chain of them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Part {
+    /// `g = g_prev[k]`.
+    Edge(u32),
+    /// `g = 1 / Σ 1/g_prev[k]` (double-double sum) over `chain_edges[start..start + len]`,
+    /// in walk order.
+    Chain { start: u32, len: u32 },
+}
+
+/// How the edges after a step are made from the edges before it: edge `i` is the sum, in
+/// order, of `parts[out_start[i]..out_start[i + 1]]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Pass {
+    pub out_start: Vec<u32>,
+    pub parts: Vec<Part>,
+    pub chain_edges: Vec<u32>,
+}
+
+impl Pass {
+    fn new() -> Self {
+        Pass {
+            out_start: vec![0],
+            ..Pass::default()
+        }
+    }
+
+    /// Adds `part` to the edge being built.
+    fn part(&mut self, part: Part) {
+        self.parts.push(part);
+    }
+
+    /// Closes the edge being built.
+    fn close(&mut self) {
+        self.out_start.push(self.parts.len() as u32);
+    }
+
+    /// Conductances after the step from those before it (S).
+    pub fn apply(&self, prev: &[f64]) -> Vec<f64> {
+        let value = |p: &Part| match *p {
+            Part::Edge(k) => prev[k as usize],
+            Part::Chain { start, len } => {
+                let mut r = Dd::default();
+                for &k in &self.chain_edges[start as usize..(start + len) as usize] {
+                    r.add(1.0 / prev[k as usize]);
+                }
+                1.0 / r.value()
+            }
+        };
+        self.out_start
+            .windows(2)
+            .map(|w| {
+                let parts = &self.parts[w[0] as usize..w[1] as usize];
+                let mut g = value(&parts[0]);
+                for p in &parts[1..] {
+                    g += value(p);
+                }
+                g
+            })
+            .collect()
+    }
+
+    /// The step that keeps edges `kept` (indices into the previous array) unchanged.
+    pub fn select(kept: impl Iterator<Item = usize>) -> Pass {
+        let mut p = Pass::new();
+        for k in kept {
+            p.part(Part::Edge(k as u32));
+            p.close();
+        }
+        p
+    }
+
+    /// This step with its references into the previous array renumbered through `map`
+    /// (when the step was recorded on a selection of that array).
+    pub fn remap(mut self, map: &[usize]) -> Pass {
+        for p in &mut self.parts {
+            if let Part::Edge(k) = p {
+                *k = map[*k as usize] as u32;
+            }
+        }
+        for k in &mut self.chain_edges {
+            *k = map[*k as usize] as u32;
+        }
+        self
+    }
+}
 
 /// Neighbour lists `(neighbour, edge index)` of an edge list over `n` nodes, in compressed
 /// form: node `v`'s neighbours are `list[start[v]..start[v + 1]]`.
@@ -14,10 +105,10 @@ struct Adjacency {
 }
 
 impl Adjacency {
-    fn new(n: usize, edges: &[(usize, usize, f64)]) -> Self {
+    fn new(n: usize, edges: &[(usize, usize)]) -> Self {
         // u32 indices: half the memory traffic of usize (networks stay far below 2^32).
         let mut start = vec![0u32; n + 1];
-        for &(a, b, _) in edges {
+        for &(a, b) in edges {
             start[a + 1] += 1;
             start[b + 1] += 1;
         }
@@ -26,7 +117,7 @@ impl Adjacency {
         }
         let mut fill = start.clone();
         let mut list = vec![(0u32, 0u32); start[n] as usize];
-        for (k, &(a, b, _)) in edges.iter().enumerate() {
+        for (k, &(a, b)) in edges.iter().enumerate() {
             list[fill[a] as usize] = (b as u32, k as u32);
             fill[a] += 1;
             list[fill[b] as usize] = (a as u32, k as u32);
@@ -48,7 +139,7 @@ impl Adjacency {
 }
 
 /// Repeatedly drops free nodes with at most one neighbour; returns how many.
-pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize, f64)], alive: &mut [bool]) -> usize {
+pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize)], alive: &mut [bool]) -> usize {
     let adj = Adjacency::new(n, edges);
     let mut degree: Vec<usize> = (0..n).map(|v| adj.degree(v)).collect();
     let mut stack: Vec<usize> = (2..n).filter(|&v| alive[v] && degree[v] <= 1).collect();
@@ -74,17 +165,20 @@ pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize, f64)], alive: &mu
 /// Replaces every maximal chain of free degree-2 nodes by one edge whose resistance is the
 /// chain's summed resistance (a double-double sum, so a chain of a million contacts keeps its
 /// digits). A chain that closes on itself carries no current and is dropped. Returns the new
-/// edge list (sorted by node pair, parallel edges merged) and the number of nodes
-/// eliminated. `edges` must be sorted by node pair.
+/// edge list (sorted by node pair, parallel edges merged), the recipe of its conductances
+/// from those of `edges`, and the number of nodes eliminated. `edges` must be sorted by node
+/// pair.
 pub(crate) fn eliminate_series(
     n: usize,
-    edges: &[(usize, usize, f64)],
+    edges: &[(usize, usize)],
     alive: &mut [bool],
-) -> (Vec<(usize, usize, f64)>, usize) {
+) -> (Vec<(usize, usize)>, Pass, usize) {
     let adj = Adjacency::new(n, edges);
     let is_link = |v: usize| v >= 2 && adj.degree(v) == 2;
     let mut used = vec![false; edges.len()];
-    let mut out: Vec<(usize, usize, f64)> = Vec::with_capacity(edges.len());
+    // New chain edges: (a, b, start, len) into `chain_edges`.
+    let mut chains: Vec<(usize, usize, u32, u32)> = Vec::new();
+    let mut pass = Pass::new();
     let mut eliminated = 0;
     let mut interior: Vec<usize> = Vec::new();
     for start in 2..n {
@@ -92,15 +186,15 @@ pub(crate) fn eliminate_series(
             continue;
         }
         // Walk both ways from `start` to the chain's ends.
-        let mut resistance = Dd::default();
+        let first_edge = pass.chain_edges.len();
         let mut ends = [0usize; 2];
         interior.clear();
         interior.push(start);
-        for (side, (first, first_edge)) in adj.of(start).enumerate() {
-            let (mut cur, mut e) = (first, first_edge);
+        for (side, (first, first_e)) in adj.of(start).enumerate() {
+            let (mut cur, mut e) = (first, first_e);
             loop {
                 used[e] = true;
-                resistance.add(1.0 / edges[e].2);
+                pass.chain_edges.push(e as u32);
                 if cur == start || !is_link(cur) {
                     break;
                 }
@@ -131,39 +225,48 @@ pub(crate) fn eliminate_series(
         eliminated += interior.len();
         if ends[0] != ends[1] {
             let (a, b) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
-            out.push((a, b, 1.0 / resistance.value()));
+            let len = pass.chain_edges.len() - first_edge;
+            chains.push((a, b, first_edge as u32, len as u32));
+        } else {
+            pass.chain_edges.truncate(first_edge);
         }
     }
     // `edges` is sorted by (a, b) (the caller's invariant), so the edges kept are too: only
-    // the few new chain edges need sorting, then one merge.
-    out.sort_unstable_by_key(|&(a, b, _)| (a, b));
-    let kept = edges
-        .iter()
-        .enumerate()
-        .filter(|&(k, _)| !used[k])
-        .map(|(_, &e)| e);
-    let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(out.len() + edges.len());
-    let mut push = |e: (usize, usize, f64)| match merged.last_mut() {
-        Some(last) if last.0 == e.0 && last.1 == e.1 => last.2 += e.2,
-        _ => merged.push(e),
+    // the few new chain edges need sorting, then one merge; parallel edges are summed in the
+    // order they meet.
+    chains.sort_unstable_by_key(|&(a, b, _, _)| (a, b));
+    let mut out: Vec<(usize, usize)> = Vec::with_capacity(edges.len());
+    let mut push = |key: (usize, usize), part: Part, pass: &mut Pass| {
+        if out.last() != Some(&key) {
+            if !out.is_empty() {
+                pass.close();
+            }
+            out.push(key);
+        }
+        pass.part(part);
     };
-    let mut chains = out.into_iter().peekable();
-    for e in kept {
-        while let Some(&c) = chains.peek() {
-            if (c.0, c.1) <= (e.0, e.1) {
-                push(c);
-                chains.next();
+    let mut pending = chains.into_iter().peekable();
+    for (k, &e) in edges.iter().enumerate() {
+        if used[k] {
+            continue;
+        }
+        while let Some(&(a, b, start, len)) = pending.peek() {
+            if (a, b) <= e {
+                push((a, b), Part::Chain { start, len }, &mut pass);
+                pending.next();
             } else {
                 break;
             }
         }
-        push(e);
+        push(e, Part::Edge(k as u32), &mut pass);
     }
-    chains.for_each(&mut push);
-    debug_assert!(
-        merged
-            .windows(2)
-            .all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1))
-    );
-    (merged, eliminated)
+    for (a, b, start, len) in pending {
+        push((a, b), Part::Chain { start, len }, &mut pass);
+    }
+    if !out.is_empty() {
+        pass.close();
+    }
+    debug_assert!(out.windows(2).all(|w| w[0] < w[1]));
+    debug_assert_eq!(pass.out_start.len(), out.len() + 1);
+    (out, pass, eliminated)
 }

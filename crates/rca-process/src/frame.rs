@@ -15,7 +15,7 @@ use rca_model::interface::{
     effective_radius, film_resistance, hertz_contact_radius, holm_constriction,
 };
 use rca_model::{pair_resistance, wall_half_resistance};
-use rca_network::{Attachment, ContactNetwork, Reduction};
+use rca_network::{Attachment, ContactNetwork, Reduction, ReductionPlan};
 use rca_scene::{ElectrodeContact, Scene, Surface};
 use rca_solver::{SolveOptions, SymbolicCache};
 
@@ -143,6 +143,9 @@ struct Contacts {
     pairs: Vec<(u32, u32, f64)>,
     /// Conductive particles touching each surface, by surface name.
     surfaces: Vec<(String, Vec<SurfaceContact>)>,
+    /// Reduction plans by mode name: the graph work of a mode, reused by every sweep value
+    /// whose contacts and ideal attachments are the same.
+    plans: Vec<(String, ReductionPlan)>,
 }
 
 /// Contacts already found in this frame, by conductive set.
@@ -362,6 +365,17 @@ impl ContactCache {
         modes: &[Mode],
         frame: &ParsedFrame,
     ) -> Result<&Contacts, ProcessError> {
+        let k = self.index(scene, modes, frame)?;
+        Ok(&self.sets[k])
+    }
+
+    /// [`get`](Self::get), as an index into `sets`.
+    fn index(
+        &mut self,
+        scene: &Scene,
+        modes: &[Mode],
+        frame: &ParsedFrame,
+    ) -> Result<usize, ProcessError> {
         let atoms = &frame.atoms;
         let (material, conducts) = classify(scene, atoms)?;
         let pos = match self.sets.iter().position(|c| c.conducts == conducts) {
@@ -384,6 +398,7 @@ impl ContactCache {
                     conductive,
                     pairs,
                     surfaces: Vec::new(),
+                    plans: Vec::new(),
                 });
                 self.sets.len() - 1
             }
@@ -406,7 +421,7 @@ impl ContactCache {
                 set.surfaces.push((name.clone(), found));
             }
         }
-        Ok(&self.sets[pos])
+        Ok(pos)
     }
 }
 
@@ -666,7 +681,8 @@ pub fn evaluate(
 ) -> Result<(FrameResult, Vec<Option<Field>>), ProcessError> {
     let t1 = Instant::now();
     let atoms = &frame.atoms;
-    let contacts = cache.get(scene, modes, frame)?;
+    let set = cache.index(scene, modes, frame)?;
+    let contacts = &cache.sets[set];
     let sigma: Vec<f64> = scene
         .materials
         .iter()
@@ -694,6 +710,7 @@ pub fn evaluate(
         cathode: Vec::new(),
         anode: Vec::new(),
     };
+    let mut new_plans = Vec::new();
     for mode in modes {
         let t2 = Instant::now();
         let cathode = scene.surface(&mode.cathode).map_err(ProcessError::Input)?;
@@ -712,9 +729,22 @@ pub fn evaluate(
         net.anode = attachments(scene, anode, atoms, contacts, &sigma, anod, &mut n_deep)?;
         let t3 = Instant::now();
         timings.contacts_s += (t3 - t2).as_secs_f64();
-        let (reduction, stats) = net
-            .reduce()
-            .map_err(|e| frame_err(atoms, format!("contact network: {e}")))?;
+        // The graph work is done once per mode and set of contacts; sweep values replay it.
+        let name = mode.name();
+        let known = contacts
+            .plans
+            .iter()
+            .find(|(n, p)| *n == name && p.matches(&net, true));
+        let reduced = match known {
+            Some((_, plan)) => plan.apply(&net),
+            None => net.plan(true).and_then(|plan| {
+                let r = plan.apply(&net);
+                new_plans.push((name, plan));
+                r
+            }),
+        };
+        let (reduction, stats) =
+            reduced.map_err(|e| frame_err(atoms, format!("contact network: {e}")))?;
         let t4 = Instant::now();
         timings.graph_s += (t4 - t3).as_secs_f64();
         let mut row = ModeResult {
@@ -774,6 +804,7 @@ pub fn evaluate(
         result.modes.push(row);
     }
     result.timings = timings;
+    cache.sets[set].plans.extend(new_plans);
     Ok((result, fields))
 }
 
