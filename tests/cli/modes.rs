@@ -244,3 +244,49 @@ fn holm_constriction_and_films_add_in_series() {
         r.stderr
     );
 }
+
+#[test]
+fn a_sweep_of_surface_geometry_finds_the_contacts_again() {
+    // Surfaces by shape only (no wall dump), so that moving the electrode tip moves contacts.
+    let dir = copy_fixture("liggghts_furnace_tiny");
+    let scene = std::fs::read_to_string(dir.path().join("scene.toml")).unwrap();
+    let scene: String = scene
+        .lines()
+        .filter(|l| !l.starts_with("wall_") && !l.starts_with("mesh ="))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.path().join("scene.toml"), &scene).unwrap();
+    let d = dir.path().to_str().unwrap();
+    let rows = csv(&[
+        "sweep",
+        d,
+        "--pair",
+        "electrode:base",
+        "--set",
+        "electrode.electrode.tip_z=0.0625,0.03",
+        "--quiet",
+    ]);
+    for (k, tip) in ["0.0625", "0.03"].iter().enumerate() {
+        let edited = scene.replace("tip_z = 0.0625", &format!("tip_z = {tip}"));
+        let path = dir.path().join(format!("scene_{k}.toml"));
+        std::fs::write(&path, edited).unwrap();
+        let single = csv(&[
+            "process",
+            d,
+            "--pair",
+            "electrode:base",
+            "--scene",
+            path.to_str().unwrap(),
+            "--quiet",
+        ]);
+        for (f, one) in single.iter().enumerate() {
+            let row = &rows[f * 2 + k];
+            assert_eq!(row["value"], if k == 0 { "0.0625" } else { "0.03" });
+            for c in ["resistance_ohm", "n_cathode", "n_network"] {
+                assert_eq!(row[c], one[c], "tip {tip} frame {f} {c}");
+            }
+        }
+    }
+    // The lower tip touches more particles: the values really differ.
+    assert_ne!(rows[0]["n_cathode"], rows[1]["n_cathode"]);
+}

@@ -311,3 +311,125 @@ fn follow_with_idle_exit_into_a_file() {
     let steps: Vec<&str> = rows.iter().map(|r| r["timestep"].as_str()).collect();
     assert_eq!(steps, ["0", "5"]);
 }
+
+#[test]
+fn output_files_are_never_lost_or_mixed() {
+    let d = fixture("liggghts_furnace_tiny");
+    let d = d.to_str().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r.csv");
+    let o = out.to_str().unwrap();
+    let full_args = [
+        "process",
+        d,
+        "--pair",
+        "electrode:base",
+        "--pair",
+        "electrode:symmetry",
+        "--long",
+        "--quiet",
+        "-o",
+        o,
+    ];
+    assert_eq!(run(&full_args).code, 0);
+    let full = std::fs::read_to_string(&out).unwrap();
+
+    // A run that fails before writing a row leaves the earlier output alone.
+    let bad = copy_fixture("liggghts_furnace_tiny");
+    std::fs::write(bad.path().join("atoms_93750.liggghts"), b"\x00\x01garbage").unwrap();
+    let r = run(&[
+        "process",
+        bad.path().to_str().unwrap(),
+        "--pair",
+        "electrode:base",
+        "-o",
+        o,
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), full);
+    assert!(!tmp.path().join("r.csv.partial").exists());
+
+    // The rows of a killed run (left in r.csv.partial) are taken up by --resume.
+    let lines: Vec<&str> = full.lines().collect();
+    std::fs::remove_file(&out).unwrap();
+    std::fs::write(
+        tmp.path().join("r.csv.partial"),
+        lines[..3].join("\n") + "\n",
+    )
+    .unwrap();
+    let mut resume = full_args.to_vec();
+    resume.push("--resume");
+    let r = run(&resume);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), full);
+    assert!(!tmp.path().join("r.csv.partial").exists());
+
+    // Other modes are not resumed into a long file (same header, other keys).
+    std::fs::write(&out, lines[..3].join("\n") + "\n").unwrap();
+    let r = run(&[
+        "process",
+        d,
+        "--pair",
+        "electrode:symmetry",
+        "--pair",
+        "electrode:base",
+        "--long",
+        "-o",
+        o,
+        "--resume",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("not those of this run"), "{}", r.stderr);
+
+    // -o through a symlink writes the target and keeps the link.
+    let target = tmp.path().join("target.csv");
+    let link = tmp.path().join("link.csv");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let r = run(&[
+        "process",
+        d,
+        "--pair",
+        "electrode:base",
+        "--quiet",
+        "-o",
+        link.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(std::fs::read_to_string(&target).unwrap().lines().count(), 4);
+}
+
+#[test]
+fn vtk_collections_list_every_frame_after_a_resume() {
+    let d = fixture("liggghts_furnace_tiny");
+    let d = d.to_str().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let (out, vtk) = (tmp.path().join("r.csv"), tmp.path().join("vtk"));
+    let args = [
+        "process",
+        d,
+        "--pair",
+        "electrode:base",
+        "--quiet",
+        "-o",
+        out.to_str().unwrap(),
+        "--vtk",
+        vtk.to_str().unwrap(),
+    ];
+    assert_eq!(run(&args).code, 0);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    std::fs::write(&out, lines[..2].join("\n") + "\n").unwrap();
+    let mut resume = args.to_vec();
+    resume.push("--resume");
+    assert_eq!(run(&resume).code, 0);
+    let pvd = std::fs::read_to_string(vtk.join("electrode-base_particles.pvd")).unwrap();
+    for step in ["87500", "93750", "100000"] {
+        assert!(pvd.contains(&format!("particles_{step}.vtu")), "{pvd}");
+    }
+}

@@ -37,8 +37,12 @@ fn first_timestep(path: &Path) -> Result<Option<u64>, DumpError> {
             path: path.to_path_buf(),
             source,
         })?;
-    // Blank, or the first bytes of a frame header still being written: no frame yet.
-    if head.iter().all(u8::is_ascii_whitespace) || b"ITEM: TIMESTEP".starts_with(head.trim_ascii())
+    // Blank, or the first bytes of a frame header still being written (the timestep line not
+    // yet ended: its digits may be cut short): no frame yet.
+    let short = head.len() < 256 && memchr::memchr_iter(b'\n', &head).count() < 2;
+    if head.iter().all(u8::is_ascii_whitespace)
+        || b"ITEM: TIMESTEP".starts_with(head.trim_ascii())
+        || (short && head.starts_with(b"ITEM: TIMESTEP"))
     {
         return Ok(None);
     }

@@ -133,16 +133,19 @@ pub fn parse_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<ParsedFr
 
 /// Contacts of a frame for one set of conductive materials.
 struct Contacts {
-    /// Which materials conduct (the cache key).
+    /// Which materials conduct, and the pair-dump check's tolerance (the cache key: a sweep
+    /// value that changes either finds the contacts again).
     conducts: Vec<bool>,
+    tolerance: f64,
     /// Material index of each particle.
     material: Vec<u32>,
     /// Rows of the conductive particles.
     conductive: Vec<u32>,
     /// Conductive–conductive contacts `(i, j, δ_sim in m)`.
     pairs: Vec<(u32, u32, f64)>,
-    /// Conductive particles touching each surface, by surface name.
-    surfaces: Vec<(String, Vec<SurfaceContact>)>,
+    /// Conductive particles touching each surface, keyed by the whole surface (a sweep of
+    /// its shape or mesh finds them again).
+    surfaces: Vec<(Surface, Vec<SurfaceContact>)>,
     /// Reduction plans by mode name: the graph work of a mode, reused by every sweep value
     /// whose contacts and ideal attachments are the same.
     plans: Vec<(String, ReductionPlan)>,
@@ -378,7 +381,12 @@ impl ContactCache {
     ) -> Result<usize, ProcessError> {
         let atoms = &frame.atoms;
         let (material, conducts) = classify(scene, atoms)?;
-        let pos = match self.sets.iter().position(|c| c.conducts == conducts) {
+        let tolerance = scene.network.contact_mismatch_tolerance;
+        let pos = match self
+            .sets
+            .iter()
+            .position(|c| c.conducts == conducts && c.tolerance == tolerance)
+        {
             Some(p) => p,
             None => {
                 let is_conductive = |k: usize| conducts[material[k] as usize];
@@ -394,6 +402,7 @@ impl ContactCache {
                 )?;
                 self.sets.push(Contacts {
                     conducts: conducts.clone(),
+                    tolerance,
                     material,
                     conductive,
                     pairs,
@@ -406,10 +415,10 @@ impl ContactCache {
         let set = &mut self.sets[pos];
         for m in modes {
             for name in [&m.cathode, &m.anode] {
-                if set.surfaces.iter().any(|(n, _)| n == name) {
+                let surface = scene.surface(name).map_err(ProcessError::Input)?;
+                if set.surfaces.iter().any(|(s, _)| s == surface) {
                     continue;
                 }
-                let surface = scene.surface(name).map_err(ProcessError::Input)?;
                 let is_conductive = |k: usize| set.conducts[set.material[k] as usize];
                 let found = surface_contacts(
                     surface,
@@ -418,7 +427,7 @@ impl ContactCache {
                     &set.conductive,
                     frame.walls.as_ref(),
                 )?;
-                set.surfaces.push((name.clone(), found));
+                set.surfaces.push((surface.clone(), found));
             }
         }
         Ok(pos)
@@ -437,7 +446,7 @@ impl ContactCache {
         Ok(set
             .surfaces
             .iter()
-            .map(|(n, c)| (n.clone(), c.len()))
+            .map(|(s, c)| (s.name.clone(), c.len()))
             .collect())
     }
 }
@@ -608,6 +617,10 @@ fn field_of(
     let (reduction, _) = net
         .reduce_with(false)
         .map_err(|e| frame_err(atoms, format!("contact network: {e}")))?;
+    if !matches!(reduction, Reduction::Connected { .. }) {
+        // Open: no particle is in a network, ideally attached ones included.
+        potential_v.fill(f64::NAN);
+    }
     if let Reduction::Connected { grounded, nodes } = reduction {
         let opts = SolveOptions {
             keep_potentials: true,
@@ -715,15 +728,15 @@ pub fn evaluate(
         let t2 = Instant::now();
         let cathode = scene.surface(&mode.cathode).map_err(ProcessError::Input)?;
         let anode = scene.surface(&mode.anode).map_err(ProcessError::Input)?;
-        let found = |name: &str| {
+        let found = |surface: &Surface| {
             contacts
                 .surfaces
                 .iter()
-                .find(|(n, _)| n == name)
+                .find(|(s, _)| s == surface)
                 .map(|(_, c)| c.as_slice())
                 .unwrap_or_default()
         };
-        let (cath, anod) = (found(&mode.cathode), found(&mode.anode));
+        let (cath, anod) = (found(cathode), found(anode));
         let mut n_deep = pair_deep;
         net.cathode = attachments(scene, cathode, atoms, contacts, &sigma, cath, &mut n_deep)?;
         net.anode = attachments(scene, anode, atoms, contacts, &sigma, anod, &mut n_deep)?;
@@ -794,7 +807,8 @@ pub fn evaluate(
         row.resistance_full_ohm = row
             .resistance_ohm
             .map(|r| r * rep.series / (rep.parallel * rep.length_scale));
-        let field = if cfg.fields && row.status != Status::Short {
+        // No field for a short (nothing to solve) or for potentials that missed the tolerance.
+        let field = if cfg.fields && matches!(row.status, Status::Ok | Status::Open) {
             Some(field_of(&net, cfg, atoms)?)
         } else {
             None

@@ -91,7 +91,8 @@ pub enum RunEvent {
     /// Something the user should know; the run goes on.
     Warning(String),
     /// The last frame was skipped as still being written (truncated, or its dump ends
-    /// without a newline); when following a run, it is read again on the next poll.
+    /// without a newline), or a dump file has no frame yet; when following a run, it is read
+    /// again on the next poll.
     SkippedLast(String),
 }
 
@@ -279,7 +280,7 @@ pub fn run(
     };
     let mut atoms = DumpSeries::open(inputs.atoms.clone())?;
     for f in atoms.empty_files() {
-        on_event(RunEvent::Warning(format!(
+        on_event(RunEvent::SkippedLast(format!(
             "{}: no frame (empty, or its first header not written yet); left out",
             f.display()
         )));
@@ -310,7 +311,6 @@ pub fn run(
 
     let mut summary = RunSummary::default();
     let mut frame_index = 0usize;
-    let mut vtk_steps: Vec<u64> = Vec::new();
     let batch_size = opts.batch.max(1);
     loop {
         let mut batch: Vec<(FrameInput, bool)> = Vec::with_capacity(batch_size);
@@ -407,7 +407,6 @@ pub fn run(
                     }
                     summary.rows += lines.len();
                     summary.last_timestep = Some(timestep);
-                    vtk_steps.push(timestep);
                     on_event(RunEvent::Row { timestep });
                 }
                 Err(ProcessError::Dump(e)) if *is_last && e.is_truncated() => {
@@ -445,7 +444,7 @@ pub fn run(
         }
         out.flush().map_err(ProcessError::Output)?;
         if let Some(v) = &vtk {
-            v.write_collections(&vtk_steps)?;
+            v.write_collections()?;
         }
         if let Some(e) = pending {
             return Err(e);

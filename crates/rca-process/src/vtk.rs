@@ -153,7 +153,7 @@ impl VtkSeries {
             s.push_str("      <PointData Scalars=\"potential_v\">\n");
             data_array(
                 &mut s,
-                "Int64",
+                "UInt64",
                 "id",
                 1,
                 atoms.ids.iter().map(|v| v.to_string()),
@@ -280,14 +280,27 @@ impl VtkSeries {
         Ok(())
     }
 
-    /// (Re)writes the `.pvd` collections listing `timesteps` (in order).
-    pub fn write_collections(&self, timesteps: &[u64]) -> Result<(), ProcessError> {
+    /// (Re)writes the `.pvd` collections, listing the frames whose files are in the directory
+    /// (so a resumed or followed run, and frames without a field, are listed right).
+    pub fn write_collections(&self) -> Result<(), ProcessError> {
         for mode in &self.modes {
+            let d = self.dir.join(mode);
+            let mut timesteps: Vec<u64> = std::fs::read_dir(&d)
+                .map_err(|e| io_err(&d, e))?
+                .filter_map(|e| {
+                    let name = e.ok()?.file_name().into_string().ok()?;
+                    name.strip_prefix("particles_")?
+                        .strip_suffix(".vtu")?
+                        .parse()
+                        .ok()
+                })
+                .collect();
+            timesteps.sort_unstable();
             for kind in ["particles", "contacts"] {
                 let mut s = String::from(
                     "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>\n",
                 );
-                for &t in timesteps {
+                for &t in &timesteps {
                     let time = match self.dt {
                         Some(dt) => fmt_f64(crate::frame::step_time(t, dt)),
                         None => t.to_string(),

@@ -27,8 +27,11 @@ pub type Chunk = (u64, Vec<u8>);
 /// What the other ranks reported at the end (rank 0 only).
 #[derive(Default)]
 pub struct Others {
-    /// Every other rank finished its frames.
+    /// No other rank failed.
     pub ok: bool,
+    /// Some rank (this one included) stopped before its last frame: the output ends at the
+    /// first frame it did not deliver, so that it is a prefix of the full CSV, without holes.
+    pub truncated: bool,
     /// Frames written as `error` rows by the other ranks.
     pub failed: usize,
     /// Rows the other ranks wrote.
@@ -37,7 +40,19 @@ pub struct Others {
 
 const FRAME: u8 = 0;
 const DONE: u8 = 1;
-const FAILED: u8 = 2;
+const STOPPED: u8 = 2;
+const FAILED: u8 = 3;
+
+/// How a rank's run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ending {
+    /// All its frames are done.
+    Complete,
+    /// Ctrl-C: it stopped early.
+    Interrupted,
+    /// An error stopped it.
+    Failed,
+}
 
 impl World {
     /// Initialises MPI; `None` for a single process (plain `rca`, or `mpirun -np 1`).
@@ -55,12 +70,13 @@ impl World {
 
     /// Moves this rank's frames (`rx`, closed when its run ends) to rank 0 and, on rank 0,
     /// writes `header` and then every rank's frames in timestep order into `out` as they
-    /// become contiguous. `finish` is called once `rx` is closed and returns whether this
-    /// rank's run succeeded, how many frames it wrote as errors and how many rows it wrote.
+    /// become contiguous. `finish` is called once `rx` is closed and returns how this rank's
+    /// run ended, how many frames it wrote as errors and how many rows it wrote. A rank that
+    /// stopped early blocks the merge at its first missing frame.
     pub fn stream(
         &self,
         rx: Receiver<Chunk>,
-        finish: impl FnOnce() -> (bool, usize, usize),
+        finish: impl FnOnce() -> (Ending, usize, usize),
         header: &[u8],
         out: &mut dyn Write,
     ) -> Result<Others> {
@@ -73,8 +89,12 @@ impl World {
                 msg.extend_from_slice(&bytes);
                 root.send(&msg[..]);
             }
-            let (ok, failed, rows) = finish();
-            let mut msg = vec![if ok { DONE } else { FAILED }];
+            let (ending, failed, rows) = finish();
+            let mut msg = vec![match ending {
+                Ending::Complete => DONE,
+                Ending::Interrupted => STOPPED,
+                Ending::Failed => FAILED,
+            }];
             msg.extend_from_slice(&(failed as u64).to_le_bytes());
             msg.extend_from_slice(&(rows as u64).to_le_bytes());
             root.send(&msg[..]);
@@ -84,9 +104,12 @@ impl World {
         out.flush().context("writing the CSV")?;
         let k = self.size;
         let mut queues: Vec<std::collections::VecDeque<Chunk>> = vec![Default::default(); k];
+        // done: all frames delivered; stopped: the rank ended early (its queue is all there is).
         let mut done = vec![false; k];
+        let mut stopped = vec![false; k];
         let mut others = Others {
             ok: true,
+            truncated: false,
             failed: 0,
             rows: 0,
         };
@@ -94,7 +117,7 @@ impl World {
         loop {
             let mut progress = false;
             // This rank's frames.
-            if !done[0] {
+            if !done[0] && !stopped[0] {
                 match rx.try_recv() {
                     Ok(c) => {
                         queues[0].push_back(c);
@@ -102,9 +125,11 @@ impl World {
                     }
                     Err(TryRecvError::Disconnected) => {
                         if let Some(f) = finish.take() {
-                            f();
+                            match f().0 {
+                                Ending::Complete => done[0] = true,
+                                Ending::Interrupted | Ending::Failed => stopped[0] = true,
+                            }
                         }
-                        done[0] = true;
                         progress = true;
                     }
                     Err(TryRecvError::Empty) => {}
@@ -124,14 +149,17 @@ impl World {
                     Some(&FRAME) if msg.len() >= 9 => {
                         queues[src].push_back((word(&msg, 1), msg[9..].to_vec()))
                     }
-                    Some(&DONE) if msg.len() >= 17 => {
+                    Some(&kind @ (DONE | STOPPED | FAILED)) if msg.len() >= 17 => {
                         others.failed += word(&msg, 1) as usize;
                         others.rows += word(&msg, 9) as usize;
-                        done[src] = true;
-                    }
-                    Some(&FAILED) => {
-                        others.ok = false;
-                        done[src] = true;
+                        match kind {
+                            DONE => done[src] = true,
+                            FAILED => {
+                                others.ok = false;
+                                stopped[src] = true;
+                            }
+                            _ => stopped[src] = true,
+                        }
                     }
                     _ => anyhow::bail!("rank {src} sent a malformed message"),
                 }
@@ -150,7 +178,14 @@ impl World {
                 }
                 out.flush().context("writing the CSV")?;
             }
-            if done.iter().all(|&d| d) && queues.iter().all(|q| q.is_empty()) {
+            let ended = (0..k).all(|r| done[r] || stopped[r]);
+            if ended && queues.iter().all(|q| q.is_empty()) {
+                return Ok(others);
+            }
+            if ended && (0..k).any(|r| stopped[r] && queues[r].is_empty()) {
+                // A rank that stopped early has no more frames: nothing after its last one can
+                // be written without a hole.
+                others.truncated = true;
                 return Ok(others);
             }
             if !progress {

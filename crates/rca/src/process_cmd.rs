@@ -165,6 +165,12 @@ fn modes(a: &RunArgs, scene: &Scene) -> Result<Vec<Mode>> {
         if modes[..k].contains(m) {
             anyhow::bail!("the mode {} is given twice", m.name());
         }
+        if m.cathode == m.anode {
+            anyhow::bail!(
+                "cathode and anode are both {:?}; name two different surfaces",
+                m.cathode
+            );
+        }
     }
     Ok(modes)
 }
@@ -230,11 +236,19 @@ pub fn sweep(args: SweepArgs) -> Result<ExitCode> {
 }
 
 /// How far an earlier output got: its complete length in bytes and last complete timestep.
+/// `keys` are the key columns (`parameter, value, mode`, those present) of each line of one
+/// frame, in order: a frame counts as complete when it has exactly these lines, and the last
+/// complete frame must have these keys (another run's modes or sweep values are an error).
 fn resume_point(
     path: &Path,
     header: &[String],
-    lines_per_frame: usize,
+    keys: &[Vec<String>],
 ) -> Result<Option<(u64, u64)>> {
+    let lines_per_frame = keys.len();
+    let key_cols: Vec<usize> = ["parameter", "value", "mode"]
+        .iter()
+        .filter_map(|k| header.iter().position(|h| h == k))
+        .collect();
     let file = std::fs::File::open(path)
         .with_context(|| format!("--resume: opening {}", path.display()))?;
     let mut reader = std::io::BufReader::new(file);
@@ -258,6 +272,8 @@ fn resume_point(
     // Complete frames: groups of `lines_per_frame` whole lines with the same timestep.
     let mut good = (offset, None::<u64>);
     let mut group: (Option<u64>, usize, u64) = (None, 0, offset);
+    let mut group_keys: Vec<Vec<String>> = Vec::new();
+    let mut last_keys: Vec<Vec<String>> = Vec::new();
     loop {
         line.clear();
         let n = reader
@@ -279,11 +295,28 @@ fn resume_point(
         offset += n as u64;
         if group.0 != Some(step) {
             group = (Some(step), 0, offset - n as u64);
+            group_keys.clear();
         }
         group.1 += 1;
+        let fields: Vec<&str> = line.trim_end().split(',').collect();
+        group_keys.push(
+            key_cols
+                .iter()
+                .map(|&c| fields.get(c).unwrap_or(&"").to_string())
+                .collect(),
+        );
         if group.1 == lines_per_frame {
             good = (offset, Some(step));
+            last_keys = group_keys.clone();
         }
+    }
+    if good.1.is_some() && last_keys != keys {
+        anyhow::bail!(
+            "--resume: the frames of {} are not those of this run (other modes or sweep values?): its last complete frame has the keys {:?}, this run writes {:?}",
+            path.display(),
+            last_keys,
+            keys
+        );
     }
     Ok(good.1.map(|step| (good.0, step)))
 }
@@ -303,11 +336,31 @@ fn execute(
         .context("starting worker threads")?;
     let sweep = !variants.is_empty();
     let mut opts = options(a, modes, pool.current_num_threads(), sweep)?;
-    let lines_per_frame = if opts.layout == Layout::Long {
-        opts.modes.len()
+    // The key columns of each line of one frame, in the order the run writes them.
+    let mut frame_keys: Vec<Vec<String>> = Vec::new();
+    let sweep_keys: Vec<Option<(String, f64)>> = if variants.is_empty() {
+        vec![None]
     } else {
-        1
-    } * variants.len().max(1);
+        variants
+            .iter()
+            .map(|v| Some((v.parameter.clone(), v.value)))
+            .collect()
+    };
+    for key in &sweep_keys {
+        let mut k = Vec::new();
+        if let Some((p, v)) = key {
+            k.extend([p.clone(), rca_process::fmt_f64(*v)]);
+        }
+        if opts.layout == Layout::Long {
+            for m in &opts.modes {
+                let mut line = k.clone();
+                line.push(m.name());
+                frame_keys.push(line);
+            }
+        } else {
+            frame_keys.push(k);
+        }
+    }
     let table = Table {
         modes: opts.modes.iter().map(Mode::name).collect(),
         layout: opts.layout,
@@ -380,10 +433,21 @@ fn execute(
 
     // Where rows go, and what to do with the file at the end.
     let mut rename: Option<(PathBuf, PathBuf)> = None;
+    if let (Some(path), true) = (&a.output, a.resume) {
+        // A run killed before it could rename left its rows in FILE.partial: the latest.
+        let tmp = partial_path(path);
+        if is_regular(&tmp) && std::fs::metadata(&tmp).is_ok_and(|m| m.len() > 0) {
+            std::fs::rename(&tmp, path)
+                .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+            if !quiet {
+                eprintln!("taking up the rows of {}", tmp.display());
+            }
+        }
+    }
     let mut out: Box<dyn Write + Send> = match &a.output {
         None => Box::new(std::io::stdout()),
         Some(path) if a.resume && path.exists() => {
-            let point = resume_point(path, &table.header(), lines_per_frame)?;
+            let point = resume_point(path, &table.header(), &frame_keys)?;
             let mut file = std::fs::OpenOptions::new()
                 .read(true)
                 .write(true)
@@ -405,13 +469,13 @@ fn execute(
             }
             Box::new(file)
         }
-        Some(path) if a.follow => Box::new(
+        // Following, rows go straight into the file; a device, a pipe or a symlink is written
+        // as it is (renaming over it would replace it).
+        Some(path) if a.follow || !is_regular(path) => Box::new(
             std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
         ),
         Some(path) => {
-            let mut tmp = path.as_os_str().to_owned();
-            tmp.push(".partial");
-            let tmp = PathBuf::from(tmp);
+            let tmp = partial_path(path);
             let file = std::fs::File::create(&tmp)
                 .with_context(|| format!("creating {}", tmp.display()))?;
             rename = Some((tmp, path.clone()));
@@ -427,9 +491,7 @@ fn execute(
     };
     drop(out);
     if let Some((tmp, path)) = rename {
-        // The partial file is a valid CSV of the finished frames, whatever happened.
-        std::fs::rename(&tmp, &path)
-            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        finish_partial(&tmp, &path, result.is_ok())?;
     }
     if let Some(b) = &bar {
         b.finish_and_clear();
@@ -631,10 +693,11 @@ fn mpi_execute(
     let mut out: Box<dyn Write> = match (&a.output, world.rank) {
         (_, r) if r != 0 => Box::new(std::io::sink()),
         (None, _) => Box::new(std::io::stdout()),
+        (Some(path), _) if !is_regular(path) => Box::new(
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
+        ),
         (Some(path), _) => {
-            let mut tmp = path.as_os_str().to_owned();
-            tmp.push(".partial");
-            let tmp = PathBuf::from(tmp);
+            let tmp = partial_path(path);
             let f = std::fs::File::create(&tmp)
                 .with_context(|| format!("creating {}", tmp.display()))?;
             rename = Some((tmp, path.clone()));
@@ -663,9 +726,12 @@ fn mpi_execute(
                     world.rank
                 )),
             };
-            let status = r
-                .as_ref()
-                .map_or((false, 0, 0), |s| (true, s.failed, s.rows));
+            use crate::mpi_run::Ending;
+            let status = match &r {
+                Err(_) => (Ending::Failed, 0, 0),
+                Ok(s) if s.interrupted => (Ending::Interrupted, s.failed, s.rows),
+                Ok(s) => (Ending::Complete, s.failed, s.rows),
+            };
             result = Some(r);
             status
         };
@@ -673,15 +739,46 @@ fn mpi_execute(
     });
     drop(out);
     if let Some((tmp, path)) = rename {
-        std::fs::rename(&tmp, &path)
-            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        finish_partial(&tmp, &path, others.is_ok())?;
     }
     let others = others?;
     let mut summary = result.unwrap_or_else(|| Err(anyhow::anyhow!("the run did not finish")))?;
     if world.rank == 0 && !others.ok {
         anyhow::bail!("another MPI rank failed (its error is printed above)");
     }
+    if world.rank == 0 && others.truncated && !summary.interrupted {
+        // Another rank was interrupted: the CSV stops at its first missing frame.
+        summary.interrupted = true;
+    }
     summary.failed += others.failed;
     summary.rows += others.rows;
     outcome(summary, quiet || world.rank != 0)
+}
+
+/// `FILE.partial`.
+fn partial_path(path: &Path) -> PathBuf {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    PathBuf::from(tmp)
+}
+
+/// Whether `path` is a regular file or does not exist (not a device, pipe or symlink).
+fn is_regular(path: &Path) -> bool {
+    std::fs::symlink_metadata(path).map_or(true, |m| m.file_type().is_file())
+}
+
+/// Moves the finished rows of `tmp` to `path`: a valid CSV of the finished frames, whatever
+/// happened — except when a failed run wrote no row, which leaves an earlier `path` alone.
+fn finish_partial(tmp: &Path, path: &Path, ok: bool) -> Result<()> {
+    if !ok {
+        let rows = std::fs::File::open(tmp)
+            .map(|f| std::io::BufReader::new(f).lines().take(2).count())
+            .unwrap_or(0);
+        if rows <= 1 {
+            let _ = std::fs::remove_file(tmp);
+            return Ok(());
+        }
+    }
+    std::fs::rename(tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }
