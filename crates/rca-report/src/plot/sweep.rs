@@ -11,7 +11,7 @@ use super::font::FAMILY;
 use super::legend::best_corner;
 use super::render::Figure;
 use super::scale::{AxisUnit, axis_unit, tick, tick_exp};
-use super::timeseries::{check_axis, padded};
+use super::timeseries::{check_axis, min_max, padded};
 use super::{PlotReport, SkipCounts, palette, tick_label_width};
 use crate::ReportError;
 use crate::stats::Stats;
@@ -181,12 +181,6 @@ pub(crate) fn prepare(table: &Table, column: usize, window: &Window) -> Result<S
         y,
         skipped,
     })
-}
-
-fn min_max(v: &[f64]) -> (f64, f64) {
-    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    (lo, hi)
 }
 
 impl Sweep {

@@ -177,7 +177,7 @@ pub(crate) fn prepare(
 }
 
 /// Smallest and largest of `v` (finite, non-empty by construction).
-fn min_max(v: &[f64]) -> (f64, f64) {
+pub(crate) fn min_max(v: &[f64]) -> (f64, f64) {
     let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     (lo, hi)
