@@ -38,11 +38,21 @@ impl Stats {
                 max: None,
             };
         }
-        let mean = neumaier_sum(finite.iter().copied()) / n as f64;
+        // Work on values scaled by a power of two near the largest magnitude (exact), so that
+        // sums and squares of values near ±1.8e308 do not overflow.
+        let big = finite.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let scale = if big > 0.0 {
+            2f64.powi(big.log2().floor() as i32)
+        } else {
+            1.0
+        };
+        let scaled: Vec<f64> = finite.iter().map(|x| x / scale).collect();
+        let mean_s = neumaier_sum(scaled.iter().copied()) / n as f64;
+        let mean = mean_s * scale;
         let sd = (n >= 2).then(|| {
-            let d = neumaier_sum(finite.iter().map(|x| x - mean));
-            let d2 = neumaier_sum(finite.iter().map(|x| (x - mean) * (x - mean)));
-            ((d2 - d * d / n as f64) / (n - 1) as f64).max(0.0).sqrt()
+            let d = neumaier_sum(scaled.iter().map(|x| x - mean_s));
+            let d2 = neumaier_sum(scaled.iter().map(|x| (x - mean_s) * (x - mean_s)));
+            ((d2 - d * d / n as f64) / (n - 1) as f64).max(0.0).sqrt() * scale
         });
         let min = finite.iter().copied().fold(f64::INFINITY, f64::min);
         let max = finite.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -99,6 +109,20 @@ mod tests {
         );
         let none = Stats::of(&[f64::NAN]);
         assert_eq!((none.n, none.mean, none.min), (0, None, None));
+    }
+
+    #[test]
+    fn values_near_the_top_of_f64_do_not_overflow() {
+        // ±1e308: sums and squares overflow unless scaled first (sd was reported as 0).
+        let s = Stats::of(&[1e308, -1e308]);
+        assert_eq!(s.mean, Some(0.0));
+        let sd = s.sd.expect("n = 2");
+        assert!(
+            (sd - 1e308 * std::f64::consts::SQRT_2).abs() < 1e-15 * sd,
+            "{sd}"
+        );
+        let t = Stats::of(&[1e308, 1e308, 1e308]);
+        assert_eq!((t.mean, t.sd), (Some(1e308), Some(0.0)));
     }
 
     #[test]
