@@ -96,6 +96,14 @@ impl VtkSeries {
     /// Creates `dir` and one subdirectory per mode.
     pub fn create(dir: &Path, scene: &Scene, modes: &[String]) -> Result<VtkSeries, ProcessError> {
         let modes: Vec<String> = modes.iter().map(|m| m.replace(':', "-")).collect();
+        for (k, m) in modes.iter().enumerate() {
+            if modes[..k].contains(m) {
+                return Err(ProcessError::Input(format!(
+                    "--vtk: two modes would share the directory {}; rename a surface (its name with '-' collides)",
+                    dir.join(m).display()
+                )));
+            }
+        }
         for m in &modes {
             let d = dir.join(m);
             std::fs::create_dir_all(&d).map_err(|e| io_err(&d, e))?;
