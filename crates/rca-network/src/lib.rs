@@ -141,21 +141,43 @@ impl ContactNetwork {
             prune,
             outcome: PlanOutcome::Open,
         };
-        // Graph nodes: 0 = cathode, 1 = anode, 2 + k = row k.
-        let g_of = |row: u32| row as usize + 2;
+        // Only rows with a contact or an attachment take part (in a burden frame a third of
+        // the particles conduct): they are numbered in row order, which keeps every list below
+        // sorted exactly as row numbers would, at the cost of one pass over the rows.
+        const TOUCHED: u32 = u32::MAX - 1;
+        let mut local = vec![u32::MAX; n];
+        for &(a, b, _) in &self.edges {
+            local[a as usize] = TOUCHED;
+            local[b as usize] = TOUCHED;
+        }
+        for &(row, _) in self.cathode.iter().chain(&self.anode) {
+            local[row as usize] = TOUCHED;
+        }
+        let mut rows_of: Vec<u32> = Vec::new();
+        for (row, l) in local.iter_mut().enumerate() {
+            if *l == TOUCHED {
+                *l = rows_of.len() as u32;
+                rows_of.push(row as u32);
+            }
+        }
+        let nl = rows_of.len();
+        // Graph nodes: 0 = cathode, 1 = anode, 2 + k = the k-th touched row.
+        let g_of = |row: u32| local[row as usize] as usize + 2;
         // Ideal attachments map rows onto the electrode node.
-        let mut merged: Vec<usize> = (0..n + 2).collect();
-        let mut ideal = vec![[false; 2]; n];
+        let mut merged: Vec<usize> = (0..nl + 2).collect();
+        let mut ideal = vec![[false; 2]; nl];
         for (t, list) in [&self.cathode, &self.anode].into_iter().enumerate() {
             for &(row, a) in list {
                 if a == Attachment::Ideal {
-                    ideal[row as usize][t] = true;
+                    ideal[g_of(row) - 2][t] = true;
                     merged[g_of(row)] = t;
                 }
             }
         }
         if let Some(node) = ideal.iter().position(|f| f[0] && f[1]) {
-            plan.outcome = PlanOutcome::Short { node: node as u32 };
+            plan.outcome = PlanOutcome::Short {
+                node: rows_of[node],
+            };
             return Ok(plan);
         }
         // All edges in graph-node space, electrodes included, with the input they come from.
@@ -201,7 +223,7 @@ impl ContactNetwork {
         }
         passes.push(first);
 
-        let mut uf = UnionFind::<usize>::new(n + 2);
+        let mut uf = UnionFind::<usize>::new(nl + 2);
         for &(a, b) in &edges {
             uf.union(a, b);
         }
@@ -210,7 +232,7 @@ impl ContactNetwork {
         }
 
         let root = uf.find(CATHODE);
-        let alive: Vec<bool> = (0..n + 2)
+        let alive: Vec<bool> = (0..nl + 2)
             .map(|v| v >= 2 && merged[v] == v && uf.find(v) == root)
             .collect();
         let n_component = alive.iter().filter(|&&a| a).count();
@@ -218,11 +240,11 @@ impl ContactNetwork {
         // From here on only the component's nodes are numbered (terminals stay 0 and 1), so
         // the work is proportional to the network, not to the particles of the frame. The
         // numbering is monotonic, so the edge list stays sorted.
-        let mut compact = vec![usize::MAX; n + 2];
+        let mut compact = vec![usize::MAX; nl + 2];
         let mut original = vec![CATHODE, ANODE];
         compact[CATHODE] = CATHODE;
         compact[ANODE] = ANODE;
-        for v in 2..n + 2 {
+        for v in 2..nl + 2 {
             if alive[v] {
                 compact[v] = original.len();
                 original.push(v);
@@ -278,7 +300,7 @@ impl ContactNetwork {
         for v in 2..m {
             if alive[v] {
                 index[v] = nodes.len() as u32;
-                nodes.push((original[v] - 2) as u32);
+                nodes.push(rows_of[original[v] - 2]);
             }
         }
         let mut ops = Vec::with_capacity(edges.len());
