@@ -38,17 +38,6 @@ fn edited(file: &str, edit: impl Fn(String) -> String) -> tempfile::TempDir {
 }
 
 /// Replaces the `col`-th column (0-based) of data line `line` (1-based) with `value`.
-fn set_field(text: String, line: usize, col: usize, value: &str) -> String {
-    let mut lines: Vec<String> = text.lines().map(String::from).collect();
-    let mut f: Vec<String> = lines[line - 1]
-        .split_whitespace()
-        .map(String::from)
-        .collect();
-    f[col] = value.to_string();
-    lines[line - 1] = f.join(" ") + " ";
-    lines.join("\n") + "\n"
-}
-
 #[test]
 fn truncated_last_frame_is_skipped_with_a_warning() {
     let dir = copy_fixture("liggghts_small");

@@ -144,3 +144,15 @@ pub fn copy_fixture(name: &str) -> tempfile::TempDir {
 pub fn half(x: f64, sigma: f64, r: f64) -> f64 {
     x.atanh() / (std::f64::consts::PI * sigma * r)
 }
+
+/// `text` with field `col` (0-based, whitespace-separated) of line `line` (1-based) replaced.
+pub fn set_field(text: String, line: usize, col: usize, value: &str) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut f: Vec<String> = lines[line - 1]
+        .split_whitespace()
+        .map(String::from)
+        .collect();
+    f[col] = value.to_string();
+    lines[line - 1] = f.join(" ") + " ";
+    lines.join("\n") + "\n"
+}

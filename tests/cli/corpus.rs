@@ -159,12 +159,7 @@ fn bad_input_corpus() {
         Case {
             name: "a number beyond f64",
             edit: Box::new(|d| {
-                rewrite(d, "atoms_50500.liggghts", |t| {
-                    let mut l: Vec<String> = t.lines().map(str::to_string).collect();
-                    let f: Vec<&str> = l[19].split(' ').collect();
-                    l[19] = format!("{} {} 1e400 {}", f[0], f[1], f[3..].join(" "));
-                    l.join("\n") + "\n"
-                })
+                rewrite(d, "atoms_50500.liggghts", |t| set_field(t, 20, 2, "1e400"))
             }),
             code: 1,
             statuses: &["ok", "error", "ok"],
@@ -172,22 +167,7 @@ fn bad_input_corpus() {
         },
         Case {
             name: "NaN",
-            edit: Box::new(|d| {
-                rewrite(d, "atoms_50500.liggghts", |t| {
-                    let mut l: Vec<String> = t.lines().map(str::to_string).collect();
-                    let f: Vec<&str> = l[29].split(' ').collect();
-                    l[29] = format!(
-                        "{} {} {} {} {} nan {}",
-                        f[0],
-                        f[1],
-                        f[2],
-                        f[3],
-                        f[4],
-                        f[6..].join(" ")
-                    );
-                    l.join("\n") + "\n"
-                })
-            }),
+            edit: Box::new(|d| rewrite(d, "atoms_50500.liggghts", |t| set_field(t, 30, 5, "nan"))),
             code: 1,
             statuses: &["ok", "error", "ok"],
             message: "atoms_50500.liggghts:30: expected the radius (a finite number), found \"nan\"",
