@@ -11,12 +11,14 @@ usage: edit_case.py GEN pm_max VALUE
        edit_case.py GEN reductant_size FACTOR     every reductant diameter x FACTOR
        edit_case.py GEN reductant_density FACTOR  reductant density x FACTOR
 
-Not changed: the prefill count `n_fill` in furnace.vars (rca furnace computes it from the mean
-particle volume of the unedited case; LIGGGHTS' prefill therefore pours the base case's number
-of particles, rca dem recomputes it from case.toml) and dt (the smallest particle and the
+The prefill count `g_nfill` in furnace.vars is recomputed from the edited case exactly as `rca
+furnace` does (rca-furnace `fill_count`: half the burden height at solid fraction 0.58; checked
+to reproduce the generator's value for the unedited cases), so LIGGGHTS pours the number rca dem
+computes. Not changed: dt (the smallest particle and the
 densest material set it; a reductant at x0.75 size or x0.5 density stays above that limit in
 the three-material case).
 """
+import math
 import re
 import sys
 import tomllib
@@ -52,6 +54,35 @@ def sub_line(text, pattern, repl):
     if n != 1:
         sys.exit(f"edit_case.py: pattern {pattern!r} matched {n} lines")
     return new
+
+
+def size_classes(d):
+    return [d[0]] if d[0] == d[1] else [d[0], 0.5 * (d[0] + d[1]), d[1]]
+
+
+def fill_count(case, height_fraction=0.5, solid=0.58):
+    """rca-furnace's `fill_count` (crates/rca-furnace/src/write.rs), the deck's `g_nfill`."""
+    model = lambda x: x / case["scale"]
+    rf, re_, tip = model(case["furnace_radius"]), model(case["electrode_radius"]), model(case["tip_height"])
+    h = height_fraction * model(case["burden_height"])
+    centre = tip + re_
+    if h <= tip:
+        electrode = 0.0
+    elif h <= centre:
+        c = h - tip
+        electrode = 0.5 * math.pi * c * c * (3 * re_ - c) / 3
+    else:
+        electrode = 0.5 * (2 / 3 * math.pi * re_ ** 3 + math.pi * re_ * re_ * (h - centre))
+    volume = math.pi / 6 * rf * rf * h - electrode
+    number = solid_volume = 0.0
+    for m in case["materials"]:
+        classes = size_classes(m["diameter"])
+        for d in classes:
+            v = math.pi / 6 * d ** 3
+            n = m["mass_fraction"] / len(classes) / (m["density"] * v)
+            number += n
+            solid_volume += n * v
+    return round(solid * volume / (solid_volume / number))
 
 
 def main():
@@ -95,6 +126,8 @@ def main():
                          f"variable rho_{name} index {red['density']:g}")
     else:
         sys.exit(f"edit_case.py: unknown edit {what!r}")
+    vtext = sub_line(vtext, r"^variable g_nfill equal .*$",
+                     f"variable g_nfill equal {fill_count(case):.17e}")
     write_case(cpath, case, f"{what} {value:g}")
     open(mpath, "w").write(mtext)
     open(vpath, "w").write(vtext)

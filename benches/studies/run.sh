@@ -22,7 +22,7 @@
 #        DFAC (1.5), T_BASE (40), FROM (20: start of the settled window, s), TM_SCALE (10),
 #        TM_DFAC (2), TM_PORT (0.66), T_TM (20), TM_FROM (10), DEM_SEEDS ("1 2"), LIG_SEEDS ("1 2"),
 #        LIG_PM_SEEDS ("1"), LIG_TIP_SEEDS (""), TM_SEEDS ("1"), TM_BASE_SEEDS ("1 2"),
-#        LIG_TM_SEEDS ("1")
+#        LIG_TM_SEEDS ("1"), LIG_TM_VARIANT_SEEDS ("1": LIGGGHTS runs of the six variants)
 # Seed set k is benches/cross_check/cases.py's (set 1 = the decks' own seeds); LIGGGHTS runs
 # benches/cross_check/in.furnace_xc (in.furnace with the insertion seeds as -var overrides).
 # Re-running a stage reruns its DEM runs (a run whose dir has a `done` file is kept unless
@@ -42,7 +42,7 @@ SCALE="${SCALE:-12}"; DFAC="${DFAC:-1.5}"; T_BASE="${T_BASE:-40}"; FROM="${FROM:
 TM_SCALE="${TM_SCALE:-10}"; TM_DFAC="${TM_DFAC:-2}"; T_TM="${T_TM:-20}"; TM_FROM="${TM_FROM:-10}"; TM_PORT="${TM_PORT:-0.66}"
 DEM_SEEDS="${DEM_SEEDS-1 2}"; LIG_SEEDS="${LIG_SEEDS-1 2}"; LIG_PM_SEEDS="${LIG_PM_SEEDS-1}"
 LIG_TIP_SEEDS="${LIG_TIP_SEEDS-}"; TM_SEEDS="${TM_SEEDS-1}"; TM_BASE_SEEDS="${TM_BASE_SEEDS-1 2}"
-LIG_TM_SEEDS="${LIG_TM_SEEDS-1}"
+LIG_TM_SEEDS="${LIG_TM_SEEDS-1}"; LIG_TM_VARIANT_SEEDS="${LIG_TM_VARIANT_SEEDS-1}"
 FORCE="${FORCE:-0}"
 TM_VARIANTS="${TM_VARIANTS-tm_xc0.1 tm_xc0.3 tm_size0.75 tm_size1.25 tm_rho0.5 tm_rho1.5}"
 [ -x "$RCA" ] || { echo "no rca binary at $RCA (set RCA)" >&2; exit 1; }
@@ -187,6 +187,9 @@ if want tm; then
         for v in $TM_VARIANTS; do dem_run "${v}_dem_s$k" "$WORK/gen_$v" "$k" "$T_TM"; done
     done
     for k in $LIG_TM_SEEDS; do lig_run "tm_lig_s$k" "$WORK/gen_tm" "$k" "$T_TM"; done
+    for k in $LIG_TM_VARIANT_SEEDS; do
+        for v in $TM_VARIANTS; do lig_run "${v}_lig_s$k" "$WORK/gen_$v" "$k" "$T_TM"; done
+    done
 fi
 if want maps; then
     rm -f "$RES/zones.csv"
