@@ -26,6 +26,13 @@ pub struct RawFrame {
 }
 
 impl RawFrame {
+    /// Whether this frame ends its file without the newline LIGGGHTS ends every line with:
+    /// the file was cut short (or is still being written) and its last number may have lost
+    /// digits.
+    pub fn is_cut_short(&self) -> bool {
+        self.last_in_file && !self.bytes.ends_with(b"\n")
+    }
+
     /// The frame's parsed header (timestep, kind, row count, box, columns).
     pub fn header(&self) -> Result<crate::Header, DumpError> {
         crate::header::parse_header(&self.bytes, &self.path, self.first_line)

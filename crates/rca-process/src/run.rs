@@ -242,7 +242,7 @@ pub fn run(
         .into_iter()
         .flatten()
         {
-            if f.last_in_file && !f.bytes.ends_with(b"\n") {
+            if f.is_cut_short() {
                 return Err(ProcessError::Frame {
                     path: f.path.to_path_buf(),
                     timestep: f.timestep,
@@ -350,11 +350,10 @@ pub fn run(
                     // The last frame of a file still being written can have all its rows but
                     // its last line cut short (a number with digits missing): a frame counts
                     // only when its file has the newline that ends it.
-                    let unfinished = |f: &RawFrame| f.last_in_file && !f.bytes.ends_with(b"\n");
                     if is_last
-                        && (unfinished(&raw)
-                            || p.as_ref().is_some_and(unfinished)
-                            || w.as_ref().is_some_and(unfinished))
+                        && (raw.is_cut_short()
+                            || p.as_ref().is_some_and(RawFrame::is_cut_short)
+                            || w.as_ref().is_some_and(RawFrame::is_cut_short))
                     {
                         on_event(RunEvent::SkippedLast(format!(
                             "{}: timestep {}: the dump ends without a newline; skipping this last frame (still being written?)",

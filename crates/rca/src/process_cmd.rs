@@ -126,17 +126,20 @@ struct Loaded {
     scene: Scene,
 }
 
-fn load_scene(a: &RunArgs) -> Result<Loaded> {
-    let path = a
-        .scene
-        .clone()
-        .unwrap_or_else(|| default_scene_path(&a.dumps));
+/// The scene file: `--scene`, or the default next to the dumps; an error if it is missing.
+fn scene_path(dumps: &str, scene: &Option<PathBuf>) -> Result<PathBuf> {
+    let path = scene.clone().unwrap_or_else(|| default_scene_path(dumps));
     if !path.exists() {
         anyhow::bail!(
             "{}: scene file not found; pass --scene FILE or put scene.toml beside the dumps",
             path.display()
         );
     }
+    Ok(path)
+}
+
+fn load_scene(a: &RunArgs) -> Result<Loaded> {
+    let path = scene_path(&a.dumps, &a.scene)?;
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let scene = Scene::parse(&text, &path)?;
@@ -151,13 +154,19 @@ fn modes(a: &RunArgs, scene: &Scene) -> Result<Vec<Mode>> {
             anode: an.clone(),
         });
     }
-    for p in &a.pairs {
-        modes.push(Mode::parse(p).map_err(anyhow::Error::msg)?);
-    }
-    if modes.is_empty() {
+    if modes.is_empty() && a.pairs.is_empty() {
         anyhow::bail!(
             "name a conduction mode: --cathode NAME --anode NAME, or --pair CATHODE:ANODE"
         );
+    }
+    parse_modes(modes, &a.pairs, scene)
+}
+
+/// `modes` followed by the `--pair` modes, each checked against the scene (known surfaces, no
+/// repeats, two different surfaces).
+fn parse_modes(mut modes: Vec<Mode>, pairs: &[String], scene: &Scene) -> Result<Vec<Mode>> {
+    for p in pairs {
+        modes.push(Mode::parse(p).map_err(anyhow::Error::msg)?);
     }
     for (k, m) in modes.iter().enumerate() {
         scene.surface(&m.cathode).map_err(anyhow::Error::msg)?;
@@ -597,24 +606,8 @@ pub struct CheckArgs {
 
 /// `rca check`: what the scene resolves to on the first frame.
 pub fn check(a: CheckArgs) -> Result<ExitCode> {
-    let path = a
-        .scene
-        .clone()
-        .unwrap_or_else(|| default_scene_path(&a.dumps));
-    if !path.exists() {
-        anyhow::bail!(
-            "{}: scene file not found; pass --scene FILE or put scene.toml beside the dumps",
-            path.display()
-        );
-    }
-    let scene = Scene::load(&path)?;
-    let mut modes = Vec::new();
-    for p in &a.pairs {
-        let m = Mode::parse(p).map_err(anyhow::Error::msg)?;
-        scene.surface(&m.cathode).map_err(anyhow::Error::msg)?;
-        scene.surface(&m.anode).map_err(anyhow::Error::msg)?;
-        modes.push(m);
-    }
+    let scene = Scene::load(&scene_path(&a.dumps, &a.scene)?)?;
+    let mut modes = parse_modes(Vec::new(), &a.pairs, &scene)?;
     if modes.is_empty() {
         modes = scene
             .report_modes
