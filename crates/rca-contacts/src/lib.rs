@@ -29,10 +29,12 @@ pub struct SurfaceContact {
 /// All touching pairs among `subset` (row indices into `pos` and `radius`), sorted by
 /// `(i, j)`. Pairs at exactly zero overlap are not contacts.
 ///
-/// Cell list with cells of the largest diameter: particles are sorted by cell (a
-/// dense grid when the bed fills its bounding box, the occupied cells only otherwise), and
-/// each cell is checked against itself and its 13 forward neighbours, so each pair is
-/// examined once.
+/// Cell list with cells of the largest diameter. When the grid over the subset's bounding
+/// box is not much larger than the subset (a bed), particles are bucketed by a counting sort
+/// and each particle, in row order, looks for partners of higher row in the 27 cells around
+/// its own (nine runs of three cells adjacent in memory), so the contacts come out sorted
+/// without a sort. Otherwise (a few particles far apart) the occupied cells are sorted and
+/// searched.
 pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairContact> {
     if subset.len() < 2 {
         return Vec::new();
@@ -51,14 +53,145 @@ pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairC
     }
     let dims: [u64; 3] = [0, 1, 2].map(|d| ((hi[d] - lo[d]) / cell).floor() as u64 + 1);
     let n_cells = dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]);
-    let cell_of = |p: &[f64; 3]| -> [u64; 3] {
-        [0, 1, 2].map(|d| (((p[d] - lo[d]) / cell).floor() as u64).min(dims[d] - 1))
-    };
-    let linear = |c: [u64; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+    let grid = Grid { lo, cell, dims };
+    if n_cells <= 8 * subset.len() as u64 + 4096 {
+        find_pairs_dense(pos, radius, subset, &grid)
+    } else {
+        find_pairs_sparse(pos, radius, subset, &grid)
+    }
+}
+
+/// The cell grid over a subset's bounding box (m).
+struct Grid {
+    lo: [f64; 3],
+    cell: f64,
+    dims: [u64; 3],
+}
+
+impl Grid {
+    fn cell_of(&self, p: &[f64; 3]) -> [u64; 3] {
+        // `p ≥ lo`, so truncation is the floor (and avoids a libm call per coordinate).
+        [0, 1, 2].map(|d| (((p[d] - self.lo[d]) / self.cell) as u64).min(self.dims[d] - 1))
+    }
+
+    fn linear(&self, c: [u64; 3]) -> u64 {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+}
+
+/// Squared distance (m²), symmetric to the bit in its arguments.
+#[inline]
+fn dist2(pa: &[f64; 3], pb: &[f64; 3]) -> f64 {
+    (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2)
+}
+
+/// Overlap `r_a + r_b − |x_a − x_b|` (m) if positive. Symmetric to the bit in `a` and `b`, and
+/// the same test as the branch-free one of the dense search.
+#[inline]
+fn overlap(pa: &[f64; 3], pb: &[f64; 3], ra: f64, rb: f64) -> Option<f64> {
+    let d2 = dist2(pa, pb);
+    let sum = ra + rb;
+    if d2 < sum * sum {
+        let delta = sum - d2.sqrt();
+        if delta > 0.0 {
+            return Some(delta);
+        }
+    }
+    None
+}
+
+fn find_pairs_dense(
+    pos: &[[f64; 3]],
+    radius: &[f64],
+    subset: &[u32],
+    grid: &Grid,
+) -> Vec<PairContact> {
+    let [nx, ny, nz] = grid.dims.map(|d| d as usize);
+    let cells: Vec<u32> = subset
+        .iter()
+        .map(|&k| grid.linear(grid.cell_of(&pos[k as usize])) as u32)
+        .collect();
+    // Counting sort by cell: the particles of cell c are start[c]..start[c + 1].
+    let mut start = vec![0u32; nx * ny * nz + 1];
+    for &c in &cells {
+        start[c as usize + 1] += 1;
+    }
+    for c in 0..nx * ny * nz {
+        start[c + 1] += start[c];
+    }
+    let mut next = start.clone();
+    let mut bucket_pos = vec![[0.0; 3]; subset.len()];
+    let mut bucket_r = vec![0.0; subset.len()];
+    let mut bucket_row = vec![0u32; subset.len()];
+    for (s, &k) in subset.iter().enumerate() {
+        let at = &mut next[cells[s] as usize];
+        let b = *at as usize;
+        *at += 1;
+        bucket_pos[b] = pos[k as usize];
+        bucket_r[b] = radius[k as usize];
+        bucket_row[b] = k;
+    }
+    // Queries in row order, so that each row's partners of higher row are all found when it
+    // is visited and the output is sorted by (i, j).
+    let mut queries: Vec<(u32, u32)> = subset.iter().copied().zip(cells).collect();
+    if !queries.is_sorted_by_key(|q| q.0) {
+        queries.sort_unstable_by_key(|q| q.0);
+    }
+    let mut out = Vec::with_capacity(subset.len() + subset.len() / 8);
+    let mut found: Vec<(u32, u32)> = Vec::new();
+    for &(i, c) in &queries {
+        let c = c as usize;
+        let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
+        let (pi, ri) = (&pos[i as usize], radius[i as usize]);
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+        // The nine runs of cells around the particle's, and how many candidates they hold.
+        let mut runs = [(0usize, 0usize); 9];
+        let (mut n_runs, mut n_candidates) = (0, 0);
+        for z in cz.saturating_sub(1)..=(cz + 1).min(nz - 1) {
+            for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+                let row = (z * ny + y) * nx;
+                let run = (start[row + x0] as usize, start[row + x1 + 1] as usize);
+                n_candidates += run.1 - run.0;
+                runs[n_runs] = run;
+                n_runs += 1;
+            }
+        }
+        // Every candidate is tested and written; only partners of higher row within reach
+        // advance the count. Whether a candidate touches is unpredictable, so a branch per
+        // candidate would cost more than the arithmetic.
+        found.clear();
+        found.resize(n_candidates, (0, 0));
+        let mut n = 0;
+        for &(b0, b1) in &runs[..n_runs] {
+            for b in b0..b1 {
+                let j = bucket_row[b];
+                let d2 = dist2(pi, &bucket_pos[b]);
+                let sum = ri + bucket_r[b];
+                found[n] = (j, b as u32);
+                n += usize::from((j > i) & (d2 < sum * sum));
+            }
+        }
+        found.truncate(n);
+        found.sort_unstable_by_key(|f| f.0);
+        out.extend(found.iter().filter_map(|&(j, b)| {
+            let b = b as usize;
+            overlap(pi, &bucket_pos[b], ri, bucket_r[b]).map(|delta| PairContact { i, j, delta })
+        }));
+    }
+    out
+}
+
+fn find_pairs_sparse(
+    pos: &[[f64; 3]],
+    radius: &[f64],
+    subset: &[u32],
+    grid: &Grid,
+) -> Vec<PairContact> {
+    let dims = grid.dims;
     // Particles sorted by cell, with their cell's linear index.
     let mut keyed: Vec<(u64, u32)> = subset
         .iter()
-        .map(|&k| (linear(cell_of(&pos[k as usize])), k))
+        .map(|&k| (grid.linear(grid.cell_of(&pos[k as usize])), k))
         .collect();
     keyed.sort_unstable();
     // Occupied cells: (linear index, start, end) into `keyed`.
@@ -70,27 +203,10 @@ pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairC
             start = k;
         }
     }
-    // Cell lookup: a dense table when the grid is not much larger than the bed, binary
-    // search over the occupied cells otherwise.
-    let dense: Option<Vec<u32>> = (n_cells <= 8 * subset.len() as u64 + 4096).then(|| {
-        let mut t = vec![u32::MAX; n_cells as usize];
-        for (slot, &(c, _, _)) in occupied.iter().enumerate() {
-            t[c as usize] = slot as u32;
-        }
-        t
-    });
-    let find = |c: u64| -> Option<usize> {
-        match &dense {
-            Some(t) => {
-                let s = t[c as usize];
-                (s != u32::MAX).then_some(s as usize)
-            }
-            None => occupied.binary_search_by_key(&c, |o| o.0).ok(),
-        }
-    };
     let sorted_pos: Vec<[f64; 3]> = keyed.iter().map(|&(_, k)| pos[k as usize]).collect();
     let sorted_r: Vec<f64> = keyed.iter().map(|&(_, k)| radius[k as usize]).collect();
-    // The 13 forward neighbours of a cell (half of the 26), plus the cell itself.
+    // The 13 forward neighbours of a cell (half of the 26); with the cell itself, each pair
+    // is examined once.
     let mut offsets: Vec<[i64; 3]> = Vec::with_capacity(13);
     for dz in -1i64..=1 {
         for dy in -1i64..=1 {
@@ -103,19 +219,13 @@ pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairC
     }
     let mut out = Vec::new();
     let test = |a: usize, b: usize, out: &mut Vec<PairContact>| {
-        let (pa, pb) = (sorted_pos[a], sorted_pos[b]);
-        let d2 = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2);
-        let sum = sorted_r[a] + sorted_r[b];
-        if d2 < sum * sum {
-            let delta = sum - d2.sqrt();
-            if delta > 0.0 {
-                let (i, j) = (keyed[a].1, keyed[b].1);
-                out.push(PairContact {
-                    i: i.min(j),
-                    j: i.max(j),
-                    delta,
-                });
-            }
+        if let Some(delta) = overlap(&sorted_pos[a], &sorted_pos[b], sorted_r[a], sorted_r[b]) {
+            let (i, j) = (keyed[a].1, keyed[b].1);
+            out.push(PairContact {
+                i: i.min(j),
+                j: i.max(j),
+                delta,
+            });
         }
     };
     for &(c, s0, e0) in &occupied {
@@ -139,7 +249,8 @@ pub fn find_pairs(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairC
             {
                 continue;
             }
-            let Some(slot) = find(linear([x as u64, y as u64, z as u64])) else {
+            let key = grid.linear([x as u64, y as u64, z as u64]);
+            let Ok(slot) = occupied.binary_search_by_key(&key, |o| o.0) else {
                 continue;
             };
             let (s1, e1) = (occupied[slot].1 as usize, occupied[slot].2 as usize);
@@ -184,10 +295,27 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    #[test]
-    fn cell_list_matches_brute_force_on_a_polydisperse_cloud() {
-        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
-        let n = 2000;
+    fn brute_force(pos: &[[f64; 3]], radius: &[f64], subset: &[u32]) -> Vec<PairContact> {
+        let mut rows = subset.to_vec();
+        rows.sort_unstable();
+        let mut slow = Vec::new();
+        for (x, &a) in rows.iter().enumerate() {
+            for &b in &rows[x + 1..] {
+                let (pa, pb) = (pos[a as usize], pos[b as usize]);
+                let d =
+                    ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2))
+                        .sqrt();
+                let delta = radius[a as usize] + radius[b as usize] - d;
+                if delta > 0.0 {
+                    slow.push(PairContact { i: a, j: b, delta });
+                }
+            }
+        }
+        slow
+    }
+
+    fn cloud(seed: u64, n: usize) -> (Vec<[f64; 3]>, Vec<f64>) {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
         let pos: Vec<[f64; 3]> = (0..n)
             .map(|_| {
                 [
@@ -198,23 +326,42 @@ mod tests {
             })
             .collect();
         let radius: Vec<f64> = (0..n).map(|_| 0.01 + 0.04 * rng.random::<f64>()).collect();
-        let subset: Vec<u32> = (0..n as u32).filter(|k| k % 3 != 0).collect();
-        let fast = find_pairs(&pos, &radius, &subset);
-        let mut slow = Vec::new();
-        for (x, &a) in subset.iter().enumerate() {
-            for &b in &subset[x + 1..] {
-                let (pa, pb) = (pos[a as usize], pos[b as usize]);
-                let d =
-                    ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2))
-                        .sqrt();
-                let delta = radius[a as usize] + radius[b as usize] - d;
-                if delta > 0.0 {
-                    slow.push((a, b));
-                }
-            }
-        }
+        (pos, radius)
+    }
+
+    #[test]
+    fn cell_list_matches_brute_force_on_a_polydisperse_cloud() {
+        let (pos, radius) = cloud(7, 2000);
+        let subset: Vec<u32> = (0..2000u32).filter(|k| k % 3 != 0).collect();
+        let slow = brute_force(&pos, &radius, &subset);
         assert!(slow.len() > 300, "{}", slow.len());
-        assert_eq!(fast.iter().map(|c| (c.i, c.j)).collect::<Vec<_>>(), slow);
+        // Same pairs, same overlaps to the bit.
+        assert_eq!(find_pairs(&pos, &radius, &subset), slow);
+    }
+
+    #[test]
+    fn subset_order_does_not_matter() {
+        let (pos, radius) = cloud(8, 1500);
+        let mut subset: Vec<u32> = (0..1500u32).filter(|k| k % 4 != 1).collect();
+        subset.reverse();
+        subset.swap(3, 400);
+        assert_eq!(
+            find_pairs(&pos, &radius, &subset),
+            brute_force(&pos, &radius, &subset)
+        );
+    }
+
+    #[test]
+    fn sparse_grid_matches_brute_force() {
+        // Two clusters 1 km apart: the grid over both is far too large for a table.
+        let (mut pos, radius) = cloud(9, 1200);
+        for p in pos.iter_mut().skip(600) {
+            p[0] += 1000.0;
+        }
+        let subset: Vec<u32> = (0..1200u32).collect();
+        let slow = brute_force(&pos, &radius, &subset);
+        assert!(slow.len() > 200, "{}", slow.len());
+        assert_eq!(find_pairs(&pos, &radius, &subset), slow);
     }
 
     #[test]

@@ -79,6 +79,114 @@ impl IdError {
     }
 }
 
+#[inline]
+fn is_sep(c: u8) -> bool {
+    c == b' ' || c == b'\t' || c == b'\r'
+}
+
+/// Number of tokens in `s`, eight bytes at a time: a token starts at each non-separator byte
+/// that follows a separator (or the start of `s`). Equal to [`split_row`]'s count.
+pub(crate) fn count_tokens(s: &[u8]) -> usize {
+    const LO: u64 = 0x0101_0101_0101_0101;
+    const HI: u64 = 0x8080_8080_8080_8080;
+    const M: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    // 0x80 in each byte of `x` that is zero, exactly (no borrow between bytes).
+    let zero = |x: u64| !(((x & M) + M) | x | M);
+    let seps = |w: u64| {
+        zero(w ^ (LO * u64::from(b' ')))
+            | zero(w ^ (LO * u64::from(b'\t')))
+            | zero(w ^ (LO * u64::from(b'\r')))
+    };
+    let mut n = 0;
+    // Bit 7 set: the byte before the current one is a separator (or there is none).
+    let mut carry = 0x80u64;
+    let mut chunks = s.chunks_exact(8);
+    for c in &mut chunks {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(c);
+        let sep = seps(u64::from_le_bytes(b));
+        let starts = !sep & HI & ((sep << 8) | carry);
+        n += starts.count_ones() as usize;
+        carry = sep >> 56;
+    }
+    let mut prev_sep = carry != 0;
+    for &c in chunks.remainder() {
+        let sep = is_sep(c);
+        n += usize::from(!sep && prev_sep);
+        prev_sep = sep;
+    }
+    n
+}
+
+/// What the fast row scanner does with one column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Column {
+    /// Not needed: skipped.
+    Skip,
+    /// Digits into `ints[k]`.
+    Int(usize),
+    /// A finite number into `floats[k]`.
+    Float(usize),
+}
+
+/// Scans a row of exactly `width` tokens, converting the columns `plan` names (`plan` covers
+/// the columns up to the last needed one) in the same pass as the tokenising. `None` when the
+/// row is anything but plain: wrong column count, an integer that is not 1–19 digits, a
+/// number that is not finite or not the whole token. The caller then takes the slow path,
+/// which says exactly what is wrong (or converts the unusual but valid token).
+#[inline]
+pub(crate) fn scan_row<const I: usize, const F: usize>(
+    line: &[u8],
+    plan: &[Column],
+    width: usize,
+) -> Option<([u64; I], [f64; F])> {
+    let (mut ints, mut floats) = ([0u64; I], [0.0f64; F]);
+    let len = line.len();
+    let mut i = 0;
+    for &col in plan {
+        while i < len && is_sep(line[i]) {
+            i += 1;
+        }
+        if i >= len {
+            return None;
+        }
+        match col {
+            Column::Skip => {
+                while i < len && !is_sep(line[i]) {
+                    i += 1;
+                }
+            }
+            Column::Int(k) => {
+                let s = i;
+                let mut v = 0u64;
+                while i < len && line[i].is_ascii_digit() {
+                    v = v * 10 + u64::from(line[i] - b'0');
+                    i += 1;
+                    if i - s > 19 {
+                        return None;
+                    }
+                }
+                if i == s {
+                    return None;
+                }
+                ints[k] = v;
+            }
+            Column::Float(k) => {
+                let (v, used): (f64, usize) = fast_float2::parse_partial(&line[i..]).ok()?;
+                if used == 0 || !v.is_finite() {
+                    return None;
+                }
+                i += used;
+                floats[k] = v;
+            }
+        }
+        if i < len && !is_sep(line[i]) {
+            return None;
+        }
+    }
+    (plan.len() + count_tokens(&line[i..]) == width).then_some((ints, floats))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -100,5 +208,51 @@ mod tests {
         assert_eq!(parse_id(b"18446744073709551615"), Ok(u64::MAX));
         assert_eq!(parse_id(b"18446744073709551616"), Err(IdError::TooLarge));
         assert_eq!(parse_id(b"000000000000000000000042"), Ok(42));
+    }
+
+    #[test]
+    fn token_count_equals_split_row() {
+        // Every string of up to 21 bytes over a small alphabet with all three separators,
+        // at every offset of the eight-byte chunks.
+        let alphabet = [b' ', b'\t', b'\r', b'1', b'e', b'-'];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for len in 0..=21 {
+            for _ in 0..400 {
+                let s: Vec<u8> = (0..len)
+                    .map(|_| {
+                        state ^= state << 13;
+                        state ^= state >> 7;
+                        state ^= state << 17;
+                        alphabet[(state % alphabet.len() as u64) as usize]
+                    })
+                    .collect();
+                let mut out = [&b""[..]; 0];
+                assert_eq!(count_tokens(&s), split_row(&s, &mut out), "{s:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn fast_rows_agree_with_the_slow_path_or_decline() {
+        use Column::{Float, Int, Skip};
+        let plan = [Int(0), Int(1), Float(0), Float(1), Skip, Float(2)];
+        let good = b"17 2 1.5e-3 -0.25 xx 3.0000000000000004 9 9\r";
+        let (ints, floats) = scan_row::<2, 3>(good, &plan, 8).expect("plain row");
+        assert_eq!(ints, [17, 2]);
+        assert_eq!(floats, [1.5e-3, -0.25, 3.0000000000000004]);
+        for (bad, why) in [
+            (&b"17 2 1.5e-3 -0.25 xx 3 9"[..], "one column short"),
+            (b"17 2 1.5e-3 -0.25 xx 3 9 9 9", "one column more"),
+            (b"17.0 2 1 1 xx 3 9 9", "an id written as a float"),
+            (b"17 2 1.2.3 1 xx 3 9 9", "not a number"),
+            (b"17 2 1e 1 xx 3 9 9", "exponent without digits"),
+            (b"17 2 nan 1 xx 3 9 9", "not finite"),
+            (b"17 2 1e400 1 xx 3 9 9", "overflows"),
+            (b"12345678901234567890 2 1 1 xx 3 9 9", "twenty digits"),
+            (b"17 2x 1 1 xx 3 9 9", "a type with a suffix"),
+            (b"", "empty"),
+        ] {
+            assert_eq!(scan_row::<2, 3>(bad, &plan, 8), None, "{why}");
+        }
     }
 }

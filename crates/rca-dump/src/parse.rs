@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use crate::header::{BoxBounds, DumpKind, Header, parse_header};
 use crate::layout::{LocalLayout, LocalSource};
-use crate::number::{parse_f64, parse_id, split_row};
+use crate::number::{Column, parse_f64, parse_id, scan_row, split_row};
 use crate::{DumpError, RawFrame};
 
 /// Where the `id type x y z radius` columns are in a `dump custom` row.
@@ -207,13 +207,16 @@ fn header_of(raw: &RawFrame, want: DumpKind) -> Result<Header, DumpError> {
     Ok(h)
 }
 
-/// Visits the data rows of a frame: `f(row_index, line_number, tokens)`. Handles the
-/// row-count and column-count checks and truncation.
-fn for_rows<'a>(
+/// Visits the data rows of a frame: each complete line is offered to `fast` first (which
+/// takes a plain row whole and returns true), the others go to `f(state, row_index,
+/// line_number, tokens)`. Handles the row-count and column-count checks and truncation.
+fn for_rows<'a, T>(
     raw: &'a RawFrame,
     h: &Header,
     width: usize,
-    mut f: impl FnMut(usize, usize, &[&'a [u8]]) -> Result<(), DumpError>,
+    state: &mut T,
+    mut fast: impl FnMut(&mut T, &'a [u8]) -> bool,
+    mut f: impl FnMut(&mut T, usize, usize, &[&'a [u8]]) -> Result<(), DumpError>,
 ) -> Result<(), DumpError> {
     let bytes = &raw.bytes[h.data_offset..];
     let data_line = raw.first_line + h.header_lines;
@@ -236,6 +239,9 @@ fn for_rows<'a>(
             None => (&bytes[pos..], false),
         };
         pos += line.len() + 1;
+        if complete && fast(state, line) {
+            continue;
+        }
         let n = split_row(line, &mut toks);
         if n != width {
             if !complete && raw.last_in_file {
@@ -258,7 +264,7 @@ fn for_rows<'a>(
                 format!("expected {width} columns, found {n}"),
             ));
         }
-        f(row, line_no, &toks)?;
+        f(state, row, line_no, &toks)?;
     }
     let rest = bytes.get(pos..).unwrap_or(&[]);
     if let Some(extra) = rest.iter().position(|c| !c.is_ascii_whitespace()) {
@@ -292,6 +298,24 @@ fn bad_number(raw: &RawFrame, line: usize, what: &str, tok: &[u8]) -> DumpError 
     )
 }
 
+/// The columns of an atom frame as they are read.
+struct AtomRows {
+    ids: Vec<u64>,
+    types: Vec<u32>,
+    pos: Vec<[f64; 3]>,
+    radius: Vec<f64>,
+}
+
+impl AtomRows {
+    #[inline]
+    fn push(&mut self, id: u64, ty: u32, p: [f64; 3], r: f64) {
+        self.ids.push(id);
+        self.types.push(ty);
+        self.pos.push(p);
+        self.radius.push(r);
+    }
+}
+
 /// Parses a `dump custom` frame, keeping id, type, position and radius.
 ///
 /// Checks: column count on every row, finite numbers, radius > 0, unique ids.
@@ -300,12 +324,50 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
     let cols = AtomColumns::find(&h.columns)
         .map_err(|m| DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, m))?;
     let n = row_capacity(raw, &h, cols.width);
-    let mut ids = Vec::with_capacity(n);
-    let mut types = Vec::with_capacity(n);
-    let mut pos = Vec::with_capacity(n);
-    let mut radius = Vec::with_capacity(n);
+    let mut rows = AtomRows {
+        ids: Vec::with_capacity(n),
+        types: Vec::with_capacity(n),
+        pos: Vec::with_capacity(n),
+        radius: Vec::with_capacity(n),
+    };
     let scale = if cols.is_diameter { 0.5 } else { 1.0 };
-    for_rows(raw, &h, cols.width, |_, line, t| {
+    // The fast path's plan: what to do with each column up to the last needed one.
+    let needed = [
+        cols.id,
+        cols.kind,
+        cols.pos[0],
+        cols.pos[1],
+        cols.pos[2],
+        cols.radius,
+    ];
+    let mut plan = vec![Column::Skip; needed.iter().max().map_or(0, |&m| m + 1)];
+    plan[cols.id] = Column::Int(0);
+    plan[cols.kind] = Column::Int(1);
+    for k in 0..3 {
+        plan[cols.pos[k]] = Column::Float(k);
+    }
+    plan[cols.radius] = Column::Float(3);
+    // Two roles in one column (a header naming a column twice) leave the slow path alone.
+    let distinct = plan.iter().filter(|c| **c != Column::Skip).count() == needed.len();
+    let fast = |rows: &mut AtomRows, line: &[u8]| {
+        if !distinct {
+            return false;
+        }
+        let Some(([id, ty], [x, y, z, r])) = scan_row::<2, 4>(line, &plan, cols.width) else {
+            return false;
+        };
+        let r = r * scale;
+        // What the slow path would report goes to it.
+        let Ok(ty) = u32::try_from(ty) else {
+            return false;
+        };
+        if r <= 0.0 {
+            return false;
+        }
+        rows.push(id, ty, [x, y, z], r);
+        true
+    };
+    for_rows(raw, &h, cols.width, &mut rows, fast, |rows, _, line, t| {
         let id = parse_id(t[cols.id]).map_err(|e| {
             DumpError::syntax(
                 &raw.path,
@@ -345,12 +407,15 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
                 format!("particle {id} has radius {r} m; radii must be positive"),
             ));
         }
-        ids.push(id);
-        types.push(ty);
-        pos.push(p);
-        radius.push(r);
+        rows.push(id, ty, p, r);
         Ok(())
     })?;
+    let AtomRows {
+        ids,
+        types,
+        pos,
+        radius,
+    } = rows;
     let data_line = raw.first_line + h.header_lines;
     let index = IdIndex::build(&ids).map_err(|(id, a, b)| {
         DumpError::syntax(
@@ -407,41 +472,48 @@ fn parse_local(
     let mut ids = [Vec::with_capacity(n), Vec::with_capacity(n)];
     let mut delta = layout.delta.map(|_| Vec::with_capacity(n));
     let mut pos = (want_pos && layout.pos.is_some()).then(|| Vec::with_capacity(n));
-    for_rows(raw, &h, layout.width, |_, line, t| {
-        for k in 0..2 {
-            let tok = t[layout.ids[k]];
-            let v = parse_id(tok).map_err(|e| {
-                DumpError::syntax(
-                    &raw.path,
-                    line,
-                    format!(
-                        "column {}: {}, found {:?}",
-                        layout.ids[k] + 1,
-                        e.explain(),
-                        String::from_utf8_lossy(tok)
-                    ),
-                )
-            })?;
-            ids[k].push(v);
-        }
-        if let (Some(d), Some(c)) = (delta.as_mut(), layout.delta) {
-            d.push(parse_f64(t[c]).ok_or_else(|| bad_number(raw, line, "delta", t[c]))?);
-        }
-        if let (Some(p), Some(c)) = (pos.as_mut(), layout.pos) {
-            let mut v = [0.0; 6];
-            let base = if layout.source == LocalSource::Wall {
-                c - 3
-            } else {
-                c
-            };
-            for k in 0..6 {
-                v[k] = parse_f64(t[base + k])
-                    .ok_or_else(|| bad_number(raw, line, "a position", t[base + k]))?;
+    for_rows(
+        raw,
+        &h,
+        layout.width,
+        &mut (),
+        |_, _| false,
+        |_, _, line, t| {
+            for k in 0..2 {
+                let tok = t[layout.ids[k]];
+                let v = parse_id(tok).map_err(|e| {
+                    DumpError::syntax(
+                        &raw.path,
+                        line,
+                        format!(
+                            "column {}: {}, found {:?}",
+                            layout.ids[k] + 1,
+                            e.explain(),
+                            String::from_utf8_lossy(tok)
+                        ),
+                    )
+                })?;
+                ids[k].push(v);
             }
-            p.push(v);
-        }
-        Ok(())
-    })?;
+            if let (Some(d), Some(c)) = (delta.as_mut(), layout.delta) {
+                d.push(parse_f64(t[c]).ok_or_else(|| bad_number(raw, line, "delta", t[c]))?);
+            }
+            if let (Some(p), Some(c)) = (pos.as_mut(), layout.pos) {
+                let mut v = [0.0; 6];
+                let base = if layout.source == LocalSource::Wall {
+                    c - 3
+                } else {
+                    c
+                };
+                for k in 0..6 {
+                    v[k] = parse_f64(t[base + k])
+                        .ok_or_else(|| bad_number(raw, line, "a position", t[base + k]))?;
+                }
+                p.push(v);
+            }
+            Ok(())
+        },
+    )?;
     Ok(LocalRows { h, ids, delta, pos })
 }
 

@@ -52,10 +52,22 @@ pub struct FrameReader {
     eof: bool,
     failed: bool,
     deferred: Option<DumpError>,
+    /// Bytes of a plain file not read yet (from its length when opened), `None` for gzip.
+    unread: Option<u64>,
 }
+
+/// A plain file's remaining bytes up to this many are read in one go, into a buffer of the
+/// right size: no reallocation while a frame of one file per frame is read, and at most this
+/// much read ahead of the frames in flight for a multi-frame file.
+const WHOLE: u64 = 64 << 20;
 
 /// Opens a file, wrapping it in a gzip decoder when it starts with the gzip magic bytes.
 pub(crate) fn open_maybe_gz(path: &Path) -> Result<Box<dyn Read + Send>, DumpError> {
+    open_detected(path).map(|(r, _)| r)
+}
+
+/// [`open_maybe_gz`], and whether the file is gzip.
+fn open_detected(path: &Path) -> Result<(Box<dyn Read + Send>, bool), DumpError> {
     let io = |source| DumpError::Io {
         path: path.to_path_buf(),
         source,
@@ -65,12 +77,15 @@ pub(crate) fn open_maybe_gz(path: &Path) -> Result<Box<dyn Read + Send>, DumpErr
     let n = read_full(&mut file, &mut magic).map_err(io)?;
     let file = std::io::Cursor::new(magic[..n].to_vec()).chain(file);
     if n == 2 && magic == [0x1f, 0x8b] {
-        Ok(Box::new(BufReader::with_capacity(
-            1 << 16,
-            flate2::read::MultiGzDecoder::new(file),
-        )))
+        Ok((
+            Box::new(BufReader::with_capacity(
+                1 << 16,
+                flate2::read::MultiGzDecoder::new(file),
+            )),
+            true,
+        ))
     } else {
-        Ok(Box::new(file))
+        Ok((Box::new(file), false))
     }
 }
 
@@ -90,9 +105,15 @@ fn read_full(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
 impl FrameReader {
     /// Opens `path` for reading frame by frame.
     pub fn open(path: &Path) -> Result<Self, DumpError> {
+        let (inner, gz) = open_detected(path)?;
+        let unread = if gz {
+            None
+        } else {
+            std::fs::metadata(path).ok().map(|m| m.len())
+        };
         Ok(FrameReader {
             path: Arc::new(path.to_path_buf()),
-            inner: open_maybe_gz(path)?,
+            inner,
             buf: Vec::new(),
             start: 0,
             searched: 0,
@@ -100,6 +121,7 @@ impl FrameReader {
             eof: false,
             failed: false,
             deferred: None,
+            unread,
         })
     }
 
@@ -114,9 +136,21 @@ impl FrameReader {
             self.start = 0;
         }
         // `read_to_end` on a bounded reader fills spare capacity without zeroing it first.
-        self.buf.reserve(BLOCK);
+        // The rest of a plain file is read at once when it is small enough (one byte more, to
+        // see the end without another allocation); a file that grows while being read (a run
+        // being written) just takes more fills.
+        let want = match self.unread {
+            Some(left) if left > 0 && left < WHOLE => {
+                self.buf.reserve_exact(left as usize + 1);
+                left as usize + 1
+            }
+            _ => {
+                self.buf.reserve(BLOCK);
+                BLOCK
+            }
+        };
         let n = (&mut self.inner)
-            .take(BLOCK as u64)
+            .take(want as u64)
             .read_to_end(&mut self.buf)
             .map_err(|source| DumpError::Io {
                 path: self.path.to_path_buf(),
@@ -124,6 +158,9 @@ impl FrameReader {
             })?;
         if n == 0 {
             self.eof = true;
+        }
+        if let Some(left) = &mut self.unread {
+            *left = left.saturating_sub(n as u64);
         }
         Ok(())
     }
@@ -198,7 +235,11 @@ impl FrameReader {
         };
         self.start = if whole { 0 } else { self.start + len };
         let first_line = self.line;
-        self.line += memchr::memchr_iter(b'\n', &bytes).count();
+        let last_in_file = end.is_none();
+        // Line numbers are needed only for a frame that follows in the same file.
+        if !last_in_file {
+            self.line += memchr::memchr_iter(b'\n', &bytes).count();
+        }
         let timestep = quick_timestep(&bytes).ok_or_else(|| {
             DumpError::syntax(
                 &self.path,
@@ -206,7 +247,6 @@ impl FrameReader {
                 "expected a timestep (integer) after `ITEM: TIMESTEP`",
             )
         })?;
-        let last_in_file = end.is_none();
         Ok(Some(RawFrame {
             path: self.path.clone(),
             first_line,
@@ -238,6 +278,7 @@ impl FrameReader {
             eof: true,
             failed: false,
             deferred: None,
+            unread: None,
         }
         .with_error(e)
     }
