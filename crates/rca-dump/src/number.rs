@@ -84,27 +84,53 @@ fn is_sep(c: u8) -> bool {
     c == b' ' || c == b'\t' || c == b'\r'
 }
 
+const LO: u64 = 0x0101_0101_0101_0101;
+const HI: u64 = 0x8080_8080_8080_8080;
+const M7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+
+/// 0x80 in each byte of `w` that is a separator (space, tab, CR), exactly: the zero-byte test
+/// `!(((x & 0x7f…) + 0x7f…) | x | 0x7f…)` has no borrow between bytes.
+#[inline]
+fn separators(w: u64) -> u64 {
+    let zero = |x: u64| !(((x & M7) + M7) | x | M7);
+    zero(w ^ (LO * u64::from(b' ')))
+        | zero(w ^ (LO * u64::from(b'\t')))
+        | zero(w ^ (LO * u64::from(b'\r')))
+}
+
+#[inline]
+fn word(s: &[u8]) -> u64 {
+    let mut b = [0u8; 8];
+    b.copy_from_slice(&s[..8]);
+    u64::from_le_bytes(b)
+}
+
+/// The end of the token starting at `i` (the first separator after it, or `line.len()`),
+/// eight bytes at a time.
+#[inline]
+fn token_end(line: &[u8], mut i: usize) -> usize {
+    while i + 8 <= line.len() {
+        let sep = separators(word(&line[i..]));
+        if sep != 0 {
+            return i + (sep.trailing_zeros() / 8) as usize;
+        }
+        i += 8;
+    }
+    while i < line.len() && !is_sep(line[i]) {
+        i += 1;
+    }
+    i
+}
+
 /// Number of tokens in `s`, eight bytes at a time: a token starts at each non-separator byte
 /// that follows a separator (or the start of `s`). Equal to [`split_row`]'s count.
 pub(crate) fn count_tokens(s: &[u8]) -> usize {
-    const LO: u64 = 0x0101_0101_0101_0101;
-    const HI: u64 = 0x8080_8080_8080_8080;
-    const M: u64 = 0x7f7f_7f7f_7f7f_7f7f;
-    // 0x80 in each byte of `x` that is zero, exactly (no borrow between bytes).
-    let zero = |x: u64| !(((x & M) + M) | x | M);
-    let seps = |w: u64| {
-        zero(w ^ (LO * u64::from(b' ')))
-            | zero(w ^ (LO * u64::from(b'\t')))
-            | zero(w ^ (LO * u64::from(b'\r')))
-    };
     let mut n = 0;
     // Bit 7 set: the byte before the current one is a separator (or there is none).
     let mut carry = 0x80u64;
     let mut chunks = s.chunks_exact(8);
     for c in &mut chunks {
-        let mut b = [0u8; 8];
-        b.copy_from_slice(c);
-        let sep = seps(u64::from_le_bytes(b));
+        let sep = separators(word(c));
         let starts = !sep & HI & ((sep << 8) | carry);
         n += starts.count_ones() as usize;
         carry = sep >> 56;
@@ -151,11 +177,7 @@ pub(crate) fn scan_row<const I: usize, const F: usize>(
             return None;
         }
         match col {
-            Column::Skip => {
-                while i < len && !is_sep(line[i]) {
-                    i += 1;
-                }
-            }
+            Column::Skip => i = token_end(line, i),
             Column::Int(k) => {
                 let s = i;
                 let mut v = 0u64;
@@ -211,7 +233,7 @@ mod tests {
     }
 
     #[test]
-    fn token_count_equals_split_row() {
+    fn token_count_and_ends_equal_the_bytewise_ones() {
         // Every string of up to 21 bytes over a small alphabet with all three separators,
         // at every offset of the eight-byte chunks.
         let alphabet = [b' ', b'\t', b'\r', b'1', b'e', b'-'];
@@ -228,6 +250,10 @@ mod tests {
                     .collect();
                 let mut out = [&b""[..]; 0];
                 assert_eq!(count_tokens(&s), split_row(&s, &mut out), "{s:?}");
+                for i in 0..s.len() {
+                    let end = (i..s.len()).find(|&k| is_sep(s[k])).unwrap_or(s.len());
+                    assert_eq!(token_end(&s, i), end, "{s:?} from {i}");
+                }
             }
         }
     }

@@ -469,16 +469,61 @@ fn parse_local(
         ));
     }
     let n = row_capacity(raw, &h, layout.width);
-    let mut ids = [Vec::with_capacity(n), Vec::with_capacity(n)];
-    let mut delta = layout.delta.map(|_| Vec::with_capacity(n));
-    let mut pos = (want_pos && layout.pos.is_some()).then(|| Vec::with_capacity(n));
+    let mut rows = LocalCols {
+        ids: [Vec::with_capacity(n), Vec::with_capacity(n)],
+        delta: layout.delta.map(|_| Vec::with_capacity(n)),
+        pos: (want_pos && layout.pos.is_some()).then(|| Vec::with_capacity(n)),
+    };
+    let pos_base = layout.pos.map(|c| {
+        if layout.source == LocalSource::Wall {
+            c - 3
+        } else {
+            c
+        }
+    });
+    // The fast path's plan: the two ids as integers, the overlap as float 0 and the six
+    // positions as floats 1–6, when asked for.
+    let mut needed: Vec<(usize, Column)> = vec![
+        (layout.ids[0], Column::Int(0)),
+        (layout.ids[1], Column::Int(1)),
+    ];
+    if let (Some(c), true) = (layout.delta, rows.delta.is_some()) {
+        needed.push((c, Column::Float(0)));
+    }
+    if let (Some(base), true) = (pos_base, rows.pos.is_some()) {
+        needed.extend((0..6).map(|k| (base + k, Column::Float(1 + k))));
+    }
+    let mut plan = vec![Column::Skip; needed.iter().map(|n| n.0 + 1).max().unwrap_or(0)];
+    for &(c, role) in &needed {
+        plan[c] = role;
+    }
+    let distinct = plan.iter().filter(|c| **c != Column::Skip).count() == needed.len();
+    let fast = |rows: &mut LocalCols, line: &[u8]| {
+        if !distinct {
+            return false;
+        }
+        let Some((ints, floats)) = scan_row::<2, 7>(line, &plan, layout.width) else {
+            return false;
+        };
+        rows.ids[0].push(ints[0]);
+        rows.ids[1].push(ints[1]);
+        if let Some(d) = rows.delta.as_mut() {
+            d.push(floats[0]);
+        }
+        if let Some(p) = rows.pos.as_mut() {
+            p.push([
+                floats[1], floats[2], floats[3], floats[4], floats[5], floats[6],
+            ]);
+        }
+        true
+    };
     for_rows(
         raw,
         &h,
         layout.width,
-        &mut (),
-        |_, _| false,
-        |_, _, line, t| {
+        &mut rows,
+        fast,
+        |rows, _, line, t| {
             for k in 0..2 {
                 let tok = t[layout.ids[k]];
                 let v = parse_id(tok).map_err(|e| {
@@ -493,18 +538,13 @@ fn parse_local(
                         ),
                     )
                 })?;
-                ids[k].push(v);
+                rows.ids[k].push(v);
             }
-            if let (Some(d), Some(c)) = (delta.as_mut(), layout.delta) {
+            if let (Some(d), Some(c)) = (rows.delta.as_mut(), layout.delta) {
                 d.push(parse_f64(t[c]).ok_or_else(|| bad_number(raw, line, "delta", t[c]))?);
             }
-            if let (Some(p), Some(c)) = (pos.as_mut(), layout.pos) {
+            if let (Some(p), Some(base)) = (rows.pos.as_mut(), pos_base) {
                 let mut v = [0.0; 6];
-                let base = if layout.source == LocalSource::Wall {
-                    c - 3
-                } else {
-                    c
-                };
                 for k in 0..6 {
                     v[k] = parse_f64(t[base + k])
                         .ok_or_else(|| bad_number(raw, line, "a position", t[base + k]))?;
@@ -514,7 +554,15 @@ fn parse_local(
             Ok(())
         },
     )?;
+    let LocalCols { ids, delta, pos } = rows;
     Ok(LocalRows { h, ids, delta, pos })
+}
+
+/// The columns of a local dump as they are read.
+struct LocalCols {
+    ids: [Vec<u64>; 2],
+    delta: Option<Vec<f64>>,
+    pos: Option<Vec<[f64; 6]>>,
 }
 
 /// Parses a `compute pair/gran/local` frame laid out as `layout`.

@@ -181,11 +181,11 @@ impl ContactNetwork {
             return Ok(plan);
         }
         // All edges in graph-node space, electrodes included, with the input they come from.
+        // The attachments come first: their electrode end is node 0 or 1, below every
+        // particle, so with sorted attachment and contact lists (as the contact search and the
+        // surface search deliver them) the whole list is sorted without a sort.
         let mut all: Vec<(usize, usize, u32)> =
             Vec::with_capacity(self.edges.len() + self.cathode.len() + self.anode.len());
-        for (k, &(a, b, _)) in self.edges.iter().enumerate() {
-            all.push((merged[g_of(a)], merged[g_of(b)], k as u32));
-        }
         let mut item = self.edges.len() as u32;
         for (t, list) in [&self.cathode, &self.anode].into_iter().enumerate() {
             for &(row, a) in list {
@@ -195,14 +195,18 @@ impl ContactNetwork {
                 }
             }
         }
-        let mut all: Vec<(usize, usize, u32)> = all
-            .into_iter()
-            .filter(|&(a, b, _)| a != b)
-            .map(|(a, b, k)| if a < b { (a, b, k) } else { (b, a, k) })
-            .collect();
-        // Contact lists usually arrive sorted (the contact search emits them so).
+        for (k, &(a, b, _)) in self.edges.iter().enumerate() {
+            all.push((merged[g_of(a)], merged[g_of(b)], k as u32));
+        }
+        all.retain(|&(a, b, _)| a != b);
+        for x in &mut all {
+            if x.0 > x.1 {
+                *x = (x.1, x.0, x.2);
+            }
+        }
         if !all.is_sorted_by_key(|x| (x.0, x.1)) {
-            all.sort_unstable_by_key(|x| (x.0, x.1));
+            // Stable: parallel edges keep the order of the inputs, whatever the sort.
+            all.sort_by_key(|x| (x.0, x.1));
         }
         // Parallel edges merged: one pass from inputs to distinct node pairs.
         let mut passes = Vec::new();
@@ -273,17 +277,9 @@ impl ContactNetwork {
         let mut remaining = m - 2;
         if prune {
             loop {
-                let dropped = reduce::prune_dangling(m, &edges, &mut alive);
-                let kept: Vec<usize> = (0..edges.len())
-                    .filter(|&k| {
-                        let (a, b) = edges[k];
-                        (a < 2 || alive[a]) && (b < 2 || alive[b])
-                    })
-                    .collect();
-                let retained: Vec<(usize, usize)> = kept.iter().map(|&k| edges[k]).collect();
-                let (reduced, pass, eliminated) =
-                    reduce::eliminate_series(m, &retained, &mut alive);
-                passes.push(pass.remap(&kept));
+                let (reduced, pass, dropped, eliminated) =
+                    reduce::reduce_pass(m, &edges, &mut alive);
+                passes.push(pass);
                 edges = reduced;
                 n_dangling += dropped;
                 n_series += eliminated;

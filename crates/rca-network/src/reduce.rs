@@ -81,20 +81,6 @@ impl Pass {
         }
         p
     }
-
-    /// This step with its references into the previous array renumbered through `map`
-    /// (when the step was recorded on a selection of that array).
-    pub fn remap(mut self, map: &[usize]) -> Pass {
-        for p in &mut self.parts {
-            if let Part::Edge(k) = p {
-                *k = map[*k as usize] as u32;
-            }
-        }
-        for k in &mut self.chain_edges {
-            *k = map[*k as usize] as u32;
-        }
-        self
-    }
 }
 
 /// Neighbour lists `(neighbour, edge index)` of an edge list over `n` nodes, in compressed
@@ -138,10 +124,23 @@ impl Adjacency {
     }
 }
 
-/// Repeatedly drops free nodes with at most one neighbour; returns how many.
-pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize)], alive: &mut [bool]) -> usize {
+/// One pass of the reduction over `edges` (sorted by node pair, every endpoint alive): first
+/// the dangling trees (free nodes with at most one neighbour, repeatedly) are dropped, then
+/// every maximal chain of free degree-2 nodes is replaced by one edge whose resistance is the
+/// chain's summed resistance (a double-double sum, so a chain of a million contacts keeps its
+/// digits); a chain that closes on itself carries no current and is dropped. Both steps share
+/// one adjacency: an edge survives the first step when both its ends do.
+///
+/// Returns the new edge list (sorted by node pair, parallel edges merged), the recipe of its
+/// conductances from those of `edges`, and the numbers of nodes dropped and eliminated.
+pub(crate) fn reduce_pass(
+    n: usize,
+    edges: &[(usize, usize)],
+    alive: &mut [bool],
+) -> (Vec<(usize, usize)>, Pass, usize, usize) {
     let adj = Adjacency::new(n, edges);
-    let mut degree: Vec<usize> = (0..n).map(|v| adj.degree(v)).collect();
+    // Dangling trees. `degree[v]` stays the number of surviving edges at every surviving node.
+    let mut degree: Vec<u32> = (0..n).map(|v| adj.degree(v) as u32).collect();
     let mut stack: Vec<usize> = (2..n).filter(|&v| alive[v] && degree[v] <= 1).collect();
     let mut dropped = 0;
     while let Some(v) = stack.pop() {
@@ -159,22 +158,10 @@ pub(crate) fn prune_dangling(n: usize, edges: &[(usize, usize)], alive: &mut [bo
             }
         }
     }
-    dropped
-}
-
-/// Replaces every maximal chain of free degree-2 nodes by one edge whose resistance is the
-/// chain's summed resistance (a double-double sum, so a chain of a million contacts keeps its
-/// digits). A chain that closes on itself carries no current and is dropped. Returns the new
-/// edge list (sorted by node pair, parallel edges merged), the recipe of its conductances
-/// from those of `edges`, and the number of nodes eliminated. `edges` must be sorted by node
-/// pair.
-pub(crate) fn eliminate_series(
-    n: usize,
-    edges: &[(usize, usize)],
-    alive: &mut [bool],
-) -> (Vec<(usize, usize)>, Pass, usize) {
-    let adj = Adjacency::new(n, edges);
-    let is_link = |v: usize| v >= 2 && adj.degree(v) == 2;
+    let live: Vec<bool> = edges.iter().map(|&(a, b)| alive[a] && alive[b]).collect();
+    // Series chains, over the surviving edges only.
+    let links = |v: usize| adj.of(v).filter(|&(_, e)| live[e]);
+    let is_link = |v: usize| v >= 2 && degree[v] == 2;
     let mut used = vec![false; edges.len()];
     // New chain edges: (a, b, start, len) into `chain_edges`.
     let mut chains: Vec<(usize, usize, u32, u32)> = Vec::new();
@@ -182,7 +169,7 @@ pub(crate) fn eliminate_series(
     let mut eliminated = 0;
     let mut interior: Vec<usize> = Vec::new();
     for start in 2..n {
-        if !alive[start] || !is_link(start) || adj.of(start).any(|(_, e)| used[e]) {
+        if !alive[start] || !is_link(start) || links(start).any(|(_, e)| used[e]) {
             continue;
         }
         // Walk both ways from `start` to the chain's ends.
@@ -190,7 +177,7 @@ pub(crate) fn eliminate_series(
         let mut ends = [0usize; 2];
         interior.clear();
         interior.push(start);
-        for (side, (first, first_e)) in adj.of(start).enumerate() {
+        for (side, (first, first_e)) in links(start).enumerate() {
             let (mut cur, mut e) = (first, first_e);
             loop {
                 used[e] = true;
@@ -200,12 +187,12 @@ pub(crate) fn eliminate_series(
                 }
                 interior.push(cur);
                 // The other link of a degree-2 node (the same one for a double edge).
-                let mut links = adj.of(cur);
-                let first = links.next().unwrap_or((cur, e));
+                let mut next_links = links(cur);
+                let first = next_links.next().unwrap_or((cur, e));
                 let (next, ne) = if first.1 != e {
                     first
                 } else {
-                    links.next().unwrap_or(first)
+                    next_links.next().unwrap_or(first)
                 };
                 cur = next;
                 e = ne;
@@ -247,7 +234,7 @@ pub(crate) fn eliminate_series(
     };
     let mut pending = chains.into_iter().peekable();
     for (k, &e) in edges.iter().enumerate() {
-        if used[k] {
+        if used[k] || !live[k] {
             continue;
         }
         while let Some(&(a, b, start, len)) = pending.peek() {
@@ -268,5 +255,5 @@ pub(crate) fn eliminate_series(
     }
     debug_assert!(out.windows(2).all(|w| w[0] < w[1]));
     debug_assert_eq!(pass.out_start.len(), out.len() + 1);
-    (out, pass, eliminated)
+    (out, pass, dropped, eliminated)
 }

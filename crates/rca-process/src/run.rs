@@ -288,12 +288,12 @@ pub fn run(
     if let Some(after) = opts.after {
         atoms.skip_through(after);
     }
-    let mut pairs = inputs
+    let pairs = inputs
         .pairs
         .as_ref()
         .map(|(f, _)| LocalStream::open("pair contact", f, opts.after))
         .transpose()?;
-    let mut walls = inputs
+    let walls = inputs
         .walls
         .as_ref()
         .map(|(f, _)| LocalStream::open("wall contact", f, opts.after))
@@ -310,94 +310,34 @@ pub fn run(
         .collect();
 
     let mut summary = RunSummary::default();
-    let mut frame_index = 0usize;
+    let mut reading = Reading {
+        atoms,
+        pairs,
+        walls,
+        frame_index: 0,
+    };
     let batch_size = opts.batch.max(1);
+    let mut next = reading.batch(batch_size, opts, on_event);
     loop {
-        let mut batch: Vec<(FrameInput, bool)> = Vec::with_capacity(batch_size);
-        let mut pending: Option<ProcessError> = None;
-        let mut finished = false;
-        while batch.len() < batch_size {
-            let (raw, is_last) = match atoms.next_frame() {
-                Ok(Some(f)) => f,
-                Ok(None) => {
-                    finished = true;
-                    break;
-                }
-                Err(e) => {
-                    pending = Some(e.into());
-                    break;
-                }
-            };
-            // Outer error: the dump could not be read (fatal). Inner error: it has no frame
-            // for this timestep (a warning on the last frame, fatal before it).
-            type Took = Result<Option<RawFrame>, ProcessError>;
-            let take = |s: &mut Option<LocalStream>| -> Result<Took, ProcessError> {
-                match s {
-                    None => Ok(Ok(None)),
-                    Some(s) => Ok(match s.take(raw.timestep)? {
-                        Some(f) => Ok(Some(f)),
-                        None => Err(s.missing(&raw)),
-                    }),
-                }
-            };
-            let got = take(&mut pairs).and_then(|p| Ok((p, take(&mut walls)?)));
-            match got {
-                Err(e) => {
-                    pending = Some(e);
-                    break;
-                }
-                Ok((Ok(p), Ok(w))) => {
-                    // The last frame of a file still being written can have all its rows but
-                    // its last line cut short (a number with digits missing): a frame counts
-                    // only when its file has the newline that ends it.
-                    if is_last
-                        && (raw.is_cut_short()
-                            || p.as_ref().is_some_and(RawFrame::is_cut_short)
-                            || w.as_ref().is_some_and(RawFrame::is_cut_short))
-                    {
-                        on_event(RunEvent::SkippedLast(format!(
-                            "{}: timestep {}: the dump ends without a newline; skipping this last frame (still being written?)",
-                            raw.path.display(),
-                            raw.timestep
-                        )));
-                        summary.skipped += 1;
-                        break;
-                    }
-                    frame_index += 1;
-                    // With a partition, this process handles every `ranks`-th frame only
-                    // (the others were read to keep the dumps in step, never parsed).
-                    let mine = opts
-                        .partition
-                        .is_none_or(|(rank, ranks)| (frame_index - 1) % ranks == rank)
-                        && opts.after.is_none_or(|after| raw.timestep > after);
-                    if mine {
-                        batch.push((
-                            FrameInput {
-                                atoms: raw,
-                                pairs: p,
-                                walls: w,
-                            },
-                            is_last,
-                        ));
-                    }
-                }
-                Ok((Err(missing), _)) | Ok((_, Err(missing))) => {
-                    if is_last {
-                        on_event(RunEvent::SkippedLast(format!(
-                            "{missing}; skipping this last frame (still being written?)"
-                        )));
-                        summary.skipped += 1;
-                    } else {
-                        pending = Some(missing);
-                    }
-                    break;
-                }
-            }
-        }
-        let results: Vec<Result<FrameLines, ProcessError>> = batch
-            .par_iter()
-            .map(|(input, _)| one_frame(input))
-            .collect();
+        let Batch {
+            frames: batch,
+            pending,
+            finished,
+            skipped,
+        } = next;
+        summary.skipped += skipped;
+        // The next batch is read while this one is processed, so the pool is never idle
+        // while a batch is read (with one thread, this is just the two in turn).
+        let more = pending.is_none() && !finished && !batch.is_empty();
+        let (results, following) = rayon::join(
+            || {
+                batch
+                    .par_iter()
+                    .map(|(input, _)| one_frame(input))
+                    .collect::<Vec<Result<FrameLines, ProcessError>>>()
+            },
+            || more.then(|| reading.batch(batch_size, opts, on_event)),
+        );
         for (res, (input, is_last)) in results.into_iter().zip(&batch) {
             match res {
                 Ok((lines, timestep)) => {
@@ -459,6 +399,127 @@ pub fn run(
             summary.interrupted = true;
             break;
         }
+        match following {
+            Some(n) => next = n,
+            None => break,
+        }
     }
     Ok(summary)
+}
+
+/// The dumps being read, in step.
+struct Reading {
+    atoms: DumpSeries,
+    pairs: Option<LocalStream>,
+    walls: Option<LocalStream>,
+    /// Frames read so far (for the MPI partition).
+    frame_index: usize,
+}
+
+/// Frames read for one round of processing.
+struct Batch {
+    /// Each frame's inputs, and whether it is the last of its file.
+    frames: Vec<(FrameInput, bool)>,
+    /// An error met after the frames (reported once they are written).
+    pending: Option<ProcessError>,
+    /// No frame is left.
+    finished: bool,
+    /// Last frames left out as still being written.
+    skipped: usize,
+}
+
+impl Reading {
+    /// Reads up to `size` frames of this process's share.
+    fn batch(
+        &mut self,
+        size: usize,
+        opts: &RunOptions,
+        on_event: &(dyn Fn(RunEvent) + Sync),
+    ) -> Batch {
+        let mut out = Batch {
+            frames: Vec::with_capacity(size),
+            pending: None,
+            finished: false,
+            skipped: 0,
+        };
+        while out.frames.len() < size {
+            let (raw, is_last) = match self.atoms.next_frame() {
+                Ok(Some(f)) => f,
+                Ok(None) => {
+                    out.finished = true;
+                    break;
+                }
+                Err(e) => {
+                    out.pending = Some(e.into());
+                    break;
+                }
+            };
+            // Outer error: the dump could not be read (fatal). Inner error: it has no frame
+            // for this timestep (a warning on the last frame, fatal before it).
+            type Took = Result<Option<RawFrame>, ProcessError>;
+            let take = |s: &mut Option<LocalStream>| -> Result<Took, ProcessError> {
+                match s {
+                    None => Ok(Ok(None)),
+                    Some(s) => Ok(match s.take(raw.timestep)? {
+                        Some(f) => Ok(Some(f)),
+                        None => Err(s.missing(&raw)),
+                    }),
+                }
+            };
+            let got = take(&mut self.pairs).and_then(|p| Ok((p, take(&mut self.walls)?)));
+            match got {
+                Err(e) => {
+                    out.pending = Some(e);
+                    break;
+                }
+                Ok((Ok(p), Ok(w))) => {
+                    // The last frame of a file still being written can have all its rows but
+                    // its last line cut short (a number with digits missing): a frame counts
+                    // only when its file has the newline that ends it.
+                    if is_last
+                        && (raw.is_cut_short()
+                            || p.as_ref().is_some_and(RawFrame::is_cut_short)
+                            || w.as_ref().is_some_and(RawFrame::is_cut_short))
+                    {
+                        on_event(RunEvent::SkippedLast(format!(
+                            "{}: timestep {}: the dump ends without a newline; skipping this last frame (still being written?)",
+                            raw.path.display(),
+                            raw.timestep
+                        )));
+                        out.skipped += 1;
+                        break;
+                    }
+                    self.frame_index += 1;
+                    // With a partition, this process handles every `ranks`-th frame only
+                    // (the others were read to keep the dumps in step, never parsed).
+                    let mine = opts
+                        .partition
+                        .is_none_or(|(rank, ranks)| (self.frame_index - 1) % ranks == rank)
+                        && opts.after.is_none_or(|after| raw.timestep > after);
+                    if mine {
+                        out.frames.push((
+                            FrameInput {
+                                atoms: raw,
+                                pairs: p,
+                                walls: w,
+                            },
+                            is_last,
+                        ));
+                    }
+                }
+                Ok((Err(missing), _)) | Ok((_, Err(missing))) => {
+                    if is_last {
+                        on_event(RunEvent::SkippedLast(format!(
+                            "{missing}; skipping this last frame (still being written?)"
+                        )));
+                        out.skipped += 1;
+                    } else {
+                        out.pending = Some(missing);
+                    }
+                    break;
+                }
+            }
+        }
+        out
+    }
 }

@@ -202,7 +202,7 @@ fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize, sweep: bool) -> Result
             Layout::Wide
         },
         timings: a.timings,
-        batch: 2 * threads,
+        batch: threads,
         solve: rca_solver::SolveOptions {
             method: match a.solver {
                 SolverArg::Auto => rca_solver::Method::Auto,
