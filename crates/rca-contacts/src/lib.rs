@@ -137,48 +137,69 @@ fn find_pairs_dense(
     if !queries.is_sorted_by_key(|q| q.0) {
         queries.sort_unstable_by_key(|q| q.0);
     }
-    let mut out = Vec::with_capacity(subset.len() + subset.len() / 8);
-    let mut found: Vec<(u32, u32)> = Vec::new();
-    for &(i, c) in &queries {
-        let c = c as usize;
-        let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
-        let (pi, ri) = (&pos[i as usize], radius[i as usize]);
-        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
-        // The nine runs of cells around the particle's, and how many candidates they hold.
-        let mut runs = [(0usize, 0usize); 9];
-        let (mut n_runs, mut n_candidates) = (0, 0);
-        for z in cz.saturating_sub(1)..=(cz + 1).min(nz - 1) {
-            for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-                let row = (z * ny + y) * nx;
-                let run = (start[row + x0] as usize, start[row + x1 + 1] as usize);
-                n_candidates += run.1 - run.0;
-                runs[n_runs] = run;
-                n_runs += 1;
+    // The queries in chunks on the calling rayon pool (one chunk on one thread); the chunks'
+    // contacts concatenated in order are those of one pass.
+    let threads = rayon::current_num_threads();
+    let per = if threads > 1 {
+        queries.len().div_ceil(4 * threads).max(8192)
+    } else {
+        queries.len()
+    };
+    let search = |chunk: &[(u32, u32)]| -> Vec<PairContact> {
+        let mut out = Vec::with_capacity(chunk.len() + chunk.len() / 8);
+        let mut found: Vec<(u32, u32)> = Vec::new();
+        for &(i, c) in chunk {
+            let c = c as usize;
+            let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
+            let (pi, ri) = (&pos[i as usize], radius[i as usize]);
+            let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+            // The nine runs of cells around the particle's, and how many candidates they hold.
+            let mut runs = [(0usize, 0usize); 9];
+            let (mut n_runs, mut n_candidates) = (0, 0);
+            for z in cz.saturating_sub(1)..=(cz + 1).min(nz - 1) {
+                for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+                    let row = (z * ny + y) * nx;
+                    let run = (start[row + x0] as usize, start[row + x1 + 1] as usize);
+                    n_candidates += run.1 - run.0;
+                    runs[n_runs] = run;
+                    n_runs += 1;
+                }
             }
-        }
-        // Every candidate is tested and written; only partners of higher row within reach
-        // advance the count. Whether a candidate touches is unpredictable, so a branch per
-        // candidate would cost more than the arithmetic.
-        found.clear();
-        found.resize(n_candidates, (0, 0));
-        let mut n = 0;
-        for &(b0, b1) in &runs[..n_runs] {
-            for b in b0..b1 {
-                let j = bucket_row[b];
-                let d2 = dist2(pi, &bucket_pos[b]);
-                let sum = ri + bucket_r[b];
-                found[n] = (j, b as u32);
-                n += usize::from((j > i) & (d2 < sum * sum));
+            // Every candidate is tested and written; only partners of higher row within reach
+            // advance the count. Whether a candidate touches is unpredictable, so a branch per
+            // candidate would cost more than the arithmetic.
+            found.clear();
+            found.resize(n_candidates, (0, 0));
+            let mut n = 0;
+            for &(b0, b1) in &runs[..n_runs] {
+                for b in b0..b1 {
+                    let j = bucket_row[b];
+                    let d2 = dist2(pi, &bucket_pos[b]);
+                    let sum = ri + bucket_r[b];
+                    found[n] = (j, b as u32);
+                    n += usize::from((j > i) & (d2 < sum * sum));
+                }
             }
+            found.truncate(n);
+            found.sort_unstable_by_key(|f| f.0);
+            out.extend(found.iter().filter_map(|&(j, b)| {
+                let b = b as usize;
+                overlap(pi, &bucket_pos[b], ri, bucket_r[b]).map(|delta| PairContact {
+                    i,
+                    j,
+                    delta,
+                })
+            }));
         }
-        found.truncate(n);
-        found.sort_unstable_by_key(|f| f.0);
-        out.extend(found.iter().filter_map(|&(j, b)| {
-            let b = b as usize;
-            overlap(pi, &bucket_pos[b], ri, bucket_r[b]).map(|delta| PairContact { i, j, delta })
-        }));
+        out
+    };
+    use rayon::prelude::*;
+    let mut parts: Vec<Vec<PairContact>> = queries.par_chunks(per.max(1)).map(search).collect();
+    if parts.len() == 1 {
+        parts.pop().unwrap_or_default()
+    } else {
+        parts.concat()
     }
-    out
 }
 
 fn find_pairs_sparse(
@@ -272,8 +293,11 @@ pub fn find_surface_contacts(
     radius: &[f64],
     subset: &[u32],
 ) -> Vec<SurfaceContact> {
+    use rayon::prelude::*;
+    // Chunks on the calling rayon pool; `collect` keeps the subset's order.
     subset
-        .iter()
+        .par_iter()
+        .with_min_len(8192)
         .filter_map(|&k| {
             let r = radius[k as usize];
             let delta = r - geometry.distance(pos[k as usize]);
@@ -349,6 +373,25 @@ mod tests {
             find_pairs(&pos, &radius, &subset),
             brute_force(&pos, &radius, &subset)
         );
+    }
+
+    #[test]
+    fn parallel_search_equals_the_serial_one() {
+        // Enough particles for several chunks of queries.
+        let (pos, radius) = cloud(10, 60_000);
+        let pos: Vec<[f64; 3]> = pos.iter().map(|p| [p[0] * 4.0, p[1] * 4.0, p[2]]).collect();
+        let subset: Vec<u32> = (0..60_000u32).filter(|k| k % 5 != 2).collect();
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool")
+                .install(|| find_pairs(&pos, &radius, &subset))
+        };
+        let one = run(1);
+        assert!(one.len() > 10_000, "{}", one.len());
+        assert_eq!(one, run(3));
+        assert!(one.windows(2).all(|w| (w[0].i, w[0].j) < (w[1].i, w[1].j)));
     }
 
     #[test]

@@ -287,6 +287,94 @@ fn row_capacity(raw: &RawFrame, h: &Header, width: usize) -> usize {
     h.n_rows.min(data / (2 * width.max(1)) + 1)
 }
 
+/// Rows per chunk below which a frame is parsed on one thread.
+const PAR_ROWS: usize = 16_384;
+
+/// A frame's data rows cut into chunks for the calling rayon pool, each chunk with its row
+/// count: `None` when the pool has one thread or the frame is small, or when the lines do not
+/// add up to the header's row count or the last one has no newline (the sequential parse then
+/// says what is wrong).
+fn par_chunks<'a>(raw: &'a RawFrame, h: &Header) -> Option<Vec<(&'a [u8], usize)>> {
+    let threads = rayon::current_num_threads();
+    if threads < 2 || h.n_rows < 2 * PAR_ROWS {
+        return None;
+    }
+    let data = raw.bytes.get(h.data_offset..)?;
+    if !data.ends_with(b"\n") {
+        return None;
+    }
+    let k = (4 * threads).min(h.n_rows / PAR_ROWS).max(2);
+    // Chunk boundaries just after a newline (or at the end).
+    let mut cuts = vec![0];
+    for c in 1..k {
+        let at = (data.len() * c / k).max(*cuts.last()?);
+        let end = memchr::memchr(b'\n', &data[at..]).map_or(data.len(), |e| at + e + 1);
+        cuts.push(end);
+    }
+    cuts.push(data.len());
+    use rayon::prelude::*;
+    let chunks: Vec<(&[u8], usize)> = cuts
+        .windows(2)
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|w| {
+            let c = &data[w[0]..w[1]];
+            (c, memchr::memchr_iter(b'\n', c).count())
+        })
+        .collect();
+    (chunks.iter().map(|c| c.1).sum::<usize>() == h.n_rows).then_some(chunks)
+}
+
+/// The rows of an atom frame by the fast path alone, chunk by chunk in parallel, each chunk
+/// writing its own part of the columns. `None` when [`par_chunks`] declines or any row is not
+/// plain; the rows, when they come, are those the sequential parse gives.
+fn par_atom_rows(
+    raw: &RawFrame,
+    h: &Header,
+    row: &(impl Fn(&[u8]) -> Option<(u64, u32, [f64; 3], f64)> + Sync),
+) -> Option<AtomRows> {
+    let chunks = par_chunks(raw, h)?;
+    let n = h.n_rows;
+    let (mut ids, mut types, mut pos, mut radius) = (
+        vec![0u64; n],
+        vec![0u32; n],
+        vec![[0.0f64; 3]; n],
+        vec![0.0f64; n],
+    );
+    let mut tasks = Vec::with_capacity(chunks.len());
+    {
+        let (mut i, mut t, mut p, mut r) =
+            (&mut ids[..], &mut types[..], &mut pos[..], &mut radius[..]);
+        for &(bytes, count) in &chunks {
+            let (i0, i1) = std::mem::take(&mut i).split_at_mut(count);
+            let (t0, t1) = std::mem::take(&mut t).split_at_mut(count);
+            let (p0, p1) = std::mem::take(&mut p).split_at_mut(count);
+            let (r0, r1) = std::mem::take(&mut r).split_at_mut(count);
+            tasks.push((bytes, i0, t0, p0, r0));
+            (i, t, p, r) = (i1, t1, p1, r1);
+        }
+    }
+    use rayon::prelude::*;
+    let ok = tasks.into_par_iter().all(|(bytes, i, t, p, r)| {
+        // Exactly `i.len()` newline-ended lines (counted by `par_chunks`).
+        let mut start = 0;
+        for (k, end) in memchr::memchr_iter(b'\n', bytes).enumerate() {
+            let Some((id, ty, xyz, rad)) = row(&bytes[start..end]) else {
+                return false;
+            };
+            (i[k], t[k], p[k], r[k]) = (id, ty, xyz, rad);
+            start = end + 1;
+        }
+        true
+    });
+    ok.then_some(AtomRows {
+        ids,
+        types,
+        pos,
+        radius,
+    })
+}
+
 fn bad_number(raw: &RawFrame, line: usize, what: &str, tok: &[u8]) -> DumpError {
     DumpError::syntax(
         &raw.path,
@@ -307,6 +395,15 @@ struct AtomRows {
 }
 
 impl AtomRows {
+    fn with_capacity(n: usize) -> Self {
+        AtomRows {
+            ids: Vec::with_capacity(n),
+            types: Vec::with_capacity(n),
+            pos: Vec::with_capacity(n),
+            radius: Vec::with_capacity(n),
+        }
+    }
+
     #[inline]
     fn push(&mut self, id: u64, ty: u32, p: [f64; 3], r: f64) {
         self.ids.push(id);
@@ -323,13 +420,6 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
     let h = header_of(raw, DumpKind::Atoms)?;
     let cols = AtomColumns::find(&h.columns)
         .map_err(|m| DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, m))?;
-    let n = row_capacity(raw, &h, cols.width);
-    let mut rows = AtomRows {
-        ids: Vec::with_capacity(n),
-        types: Vec::with_capacity(n),
-        pos: Vec::with_capacity(n),
-        radius: Vec::with_capacity(n),
-    };
     let scale = if cols.is_diameter { 0.5 } else { 1.0 };
     // The fast path's plan: what to do with each column up to the last needed one.
     let needed = [
@@ -349,25 +439,52 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
     plan[cols.radius] = Column::Float(3);
     // Two roles in one column (a header naming a column twice) leave the slow path alone.
     let distinct = plan.iter().filter(|c| **c != Column::Skip).count() == needed.len();
-    let fast = |rows: &mut AtomRows, line: &[u8]| {
+    // One plain row, converted; `None` sends the row to the full checks.
+    let row = |line: &[u8]| -> Option<(u64, u32, [f64; 3], f64)> {
         if !distinct {
-            return false;
+            return None;
         }
-        let Some(([id, ty], [x, y, z, r])) = scan_row::<2, 4>(line, &plan, cols.width) else {
-            return false;
-        };
+        let ([id, ty], [x, y, z, r]) = scan_row::<2, 4>(line, &plan, cols.width)?;
         let r = r * scale;
         // What the slow path would report goes to it.
-        let Ok(ty) = u32::try_from(ty) else {
-            return false;
-        };
-        if r <= 0.0 {
-            return false;
-        }
-        rows.push(id, ty, [x, y, z], r);
-        true
+        let ty = u32::try_from(ty).ok()?;
+        (r > 0.0).then_some((id, ty, [x, y, z], r))
     };
-    for_rows(raw, &h, cols.width, &mut rows, fast, |rows, _, line, t| {
+    let fast = |rows: &mut AtomRows, line: &[u8]| match row(line) {
+        Some((id, ty, p, r)) => {
+            rows.push(id, ty, p, r);
+            true
+        }
+        None => false,
+    };
+    let rows = match par_atom_rows(raw, &h, &row) {
+        Some(rows) => rows,
+        None => {
+            let mut rows = AtomRows::with_capacity(row_capacity(raw, &h, cols.width));
+            parse_atom_rows(raw, &h, &cols, scale, &mut rows, &fast)?;
+            rows
+        }
+    };
+    let AtomRows {
+        ids,
+        types,
+        pos,
+        radius,
+    } = rows;
+    finish_atoms(raw, &h, ids, types, pos, radius)
+}
+
+/// The sequential parse of an atom frame's rows: the fast path, and the full checks for the
+/// rows it declines.
+fn parse_atom_rows(
+    raw: &RawFrame,
+    h: &Header,
+    cols: &AtomColumns,
+    scale: f64,
+    rows: &mut AtomRows,
+    fast: &impl Fn(&mut AtomRows, &[u8]) -> bool,
+) -> Result<(), DumpError> {
+    for_rows(raw, h, cols.width, rows, fast, |rows, _, line, t| {
         let id = parse_id(t[cols.id]).map_err(|e| {
             DumpError::syntax(
                 &raw.path,
@@ -409,13 +526,18 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
         }
         rows.push(id, ty, p, r);
         Ok(())
-    })?;
-    let AtomRows {
-        ids,
-        types,
-        pos,
-        radius,
-    } = rows;
+    })
+}
+
+/// The id index and the frame, from its columns.
+fn finish_atoms(
+    raw: &RawFrame,
+    h: &Header,
+    ids: Vec<u64>,
+    types: Vec<u32>,
+    pos: Vec<[f64; 3]>,
+    radius: Vec<f64>,
+) -> Result<AtomFrame, DumpError> {
     let data_line = raw.first_line + h.header_lines;
     let index = IdIndex::build(&ids).map_err(|(id, a, b)| {
         DumpError::syntax(
@@ -431,7 +553,7 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
         path: raw.path.clone(),
         data_line,
         timestep: h.timestep,
-        box_bounds: h.box_bounds,
+        box_bounds: h.box_bounds.clone(),
         ids,
         types,
         pos,
@@ -625,6 +747,123 @@ mod tests {
             bytes: text.as_bytes().to_vec(),
             last_in_file: last,
         }
+    }
+
+    /// A frame of `n` rows (radius in column 6 of 8), with `edit(row, line)` applied.
+    fn big_frame(n: usize, edit: impl Fn(usize, String) -> String) -> String {
+        let mut s = format!(
+            "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius vx mass\n"
+        );
+        for k in 0..n {
+            let x = (k as f64 * 0.618_033_988_749_895).fract();
+            let line = format!(
+                "{} {} {x:.17e} {:.17} {} 0.0{} -1.5e-3 2",
+                k + 1,
+                1 + k % 3,
+                1.0 - x,
+                k as f64 * 1e-5,
+                5 + k % 4
+            );
+            s.push_str(&edit(k, line));
+            s.push('\n');
+        }
+        s
+    }
+
+    fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool")
+            .install(f)
+    }
+
+    #[test]
+    fn chunked_parallel_parse_equals_the_sequential_one() {
+        let n = 3 * PAR_ROWS + 17;
+        // Plain rows; rows the fast path declines but that are valid (an id written as a
+        // float, a tab, CR line ends); bad rows in the middle and at the end; a row too many.
+        let cases: Vec<(&str, String)> = vec![
+            ("plain", big_frame(n, |_, l| l)),
+            (
+                "unusual but valid",
+                big_frame(n, |k, l| match k % 9973 {
+                    5 => l.replacen(' ', ".0 ", 1),
+                    6 => l.replace(' ', "\t"),
+                    7 => l + "\r",
+                    _ => l,
+                }),
+            ),
+            (
+                "bad number in the middle",
+                big_frame(n, |k, l| {
+                    if k == 2 * PAR_ROWS + 3 {
+                        l.replacen(" 0.0", " 0.0.1", 1)
+                    } else {
+                        l
+                    }
+                }),
+            ),
+            (
+                "negative radius near the end",
+                big_frame(n, |k, l| {
+                    if k == n - 2 {
+                        l.replacen(" 0.0", " -0.0", 1)
+                    } else {
+                        l
+                    }
+                }),
+            ),
+            (
+                "a row too many",
+                big_frame(n, |_, l| l) + "9999999 1 0 0 0 1 0 0\n",
+            ),
+            (
+                "a column short",
+                big_frame(n, |k, l| {
+                    if k == PAR_ROWS {
+                        l.rsplit_once(' ').map_or(l.clone(), |(a, _)| a.to_string())
+                    } else {
+                        l
+                    }
+                }),
+            ),
+        ];
+        for (what, text) in cases {
+            for last in [true, false] {
+                let r = raw(&text, last);
+                let one = in_pool(1, || parse_atoms(&r));
+                let three = in_pool(3, || parse_atoms(&r));
+                match (one, three) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!(a.ids, b.ids, "{what}");
+                        assert_eq!(a.types, b.types, "{what}");
+                        assert_eq!(a.pos, b.pos, "{what}");
+                        assert_eq!(a.radius, b.radius, "{what}");
+                        assert_eq!(a.ids.len(), n, "{what}");
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{what}"),
+                    (a, b) => panic!(
+                        "{what}: {:?} vs {:?}",
+                        a.map(|f| f.ids.len()),
+                        b.map(|f| f.ids.len())
+                    ),
+                }
+            }
+        }
+        // The plain case is parsed, and the bad ones fail, where they should.
+        let r = raw(
+            &big_frame(n, |k, l| {
+                if k == 2 * PAR_ROWS + 3 {
+                    l.replacen(" 0.0", " 0.0.1", 1)
+                } else {
+                    l
+                }
+            }),
+            true,
+        );
+        let e = in_pool(3, || parse_atoms(&r)).unwrap_err().to_string();
+        assert!(e.contains(&format!(":{}:", 10 + 2 * PAR_ROWS + 3)), "{e}");
     }
 
     const HEAD: &str = "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius vx \n";

@@ -7,6 +7,8 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use rca_contacts::{SurfaceContact, deepest_per_particle, find_pairs, find_surface_contacts};
 use rca_dump::{
     AtomFrame, LocalLayout, PairFrame, RawFrame, WallFrame, parse_atoms, parse_pairs, parse_walls,
@@ -163,15 +165,23 @@ fn classify(scene: &Scene, atoms: &AtomFrame) -> Result<(Vec<u32>, Vec<bool>), P
         .iter()
         .map(|m| m.conductivity.is_some_and(|s| s > 0.0))
         .collect();
-    let mut material = Vec::with_capacity(atoms.ids.len());
-    for k in 0..atoms.ids.len() {
+    let material: Vec<u32> = atoms
+        .types
+        .par_iter()
+        .with_min_len(PAR_CHUNK)
+        .map(|&t| scene.material_of_type(t).map_or(u32::MAX, |m| m as u32))
+        .collect();
+    if let Some(k) = material.iter().position(|&m| m == u32::MAX) {
         let t = atoms.types[k];
-        let m = scene.material_of_type(t).ok_or_else(|| {
-            frame_err(atoms, format!(
+        return Err(frame_err(
+            atoms,
+            format!(
                 "particle {} (line {}) has atom type {t}, which no [materials] table of {} lists",
-                atoms.ids[k], atoms.data_line + k, scene.path.display()))
-        })?;
-        material.push(m as u32);
+                atoms.ids[k],
+                atoms.data_line + k,
+                scene.path.display()
+            ),
+        ));
     }
     Ok((material, conducts))
 }
@@ -548,55 +558,76 @@ fn pair_conductances(
         }
     }
     let holm = scene.network.holm_constriction;
-    let mut n_deep = 0;
-    let mut edges = Vec::with_capacity(contacts.pairs.len());
-    for &(i, j, delta) in &contacts.pairs {
-        let (a, b) = (i as usize, j as usize);
-        let (ma, mb) = (contacts.material[a] as usize, contacts.material[b] as usize);
-        let delta = delta * factor[ma * nm + mb];
-        let (ra, rb) = (atoms.radius[a], atoms.radius[b]);
-        let res = pair_resistance(
-            ra,
-            rb,
-            sigma[ma],
-            sigma[mb],
-            delta,
-            scene.network.deep_overlap,
-        )
-        .map_err(|e| {
-            frame_err(
-                atoms,
-                format!("contact {}–{}: {e}", atoms.ids[a], atoms.ids[b]),
+    // Contacts in chunks on the calling rayon pool; a chunk stops at its first bad contact,
+    // and the first chunk in order with one reports it, so the error is the first in order.
+    let chunk = |pairs: &[(u32, u32, f64)]| -> Result<(Edges, usize), ProcessError> {
+        let mut n_deep = 0;
+        let mut edges = Vec::with_capacity(pairs.len());
+        for &(i, j, delta) in pairs {
+            let (a, b) = (i as usize, j as usize);
+            let (ma, mb) = (contacts.material[a] as usize, contacts.material[b] as usize);
+            let delta = delta * factor[ma * nm + mb];
+            let (ra, rb) = (atoms.radius[a], atoms.radius[b]);
+            let res = pair_resistance(
+                ra,
+                rb,
+                sigma[ma],
+                sigma[mb],
+                delta,
+                scene.network.deep_overlap,
             )
-        })?;
-        if let Some(r) = res {
-            if r.deep {
-                n_deep += 1;
-            }
-            let mut ohm = r.ohm;
-            let rho_film = film[ma * nm + mb];
-            if holm || rho_film > 0.0 {
-                let spot = hertz_contact_radius(effective_radius(ra, rb), delta);
-                if holm {
-                    ohm += holm_constriction(sigma[ma], sigma[mb], spot);
-                }
-                ohm += film_resistance(rho_film, spot);
-            }
-            let g = 1.0 / ohm;
-            if !g.is_finite() {
-                return Err(frame_err(
+            .map_err(|e| {
+                frame_err(
                     atoms,
-                    format!(
-                        "contact {}–{}: resistance {:e} Ω is too small to invert",
-                        atoms.ids[a], atoms.ids[b], ohm
-                    ),
-                ));
+                    format!("contact {}–{}: {e}", atoms.ids[a], atoms.ids[b]),
+                )
+            })?;
+            if let Some(r) = res {
+                if r.deep {
+                    n_deep += 1;
+                }
+                let mut ohm = r.ohm;
+                let rho_film = film[ma * nm + mb];
+                if holm || rho_film > 0.0 {
+                    let spot = hertz_contact_radius(effective_radius(ra, rb), delta);
+                    if holm {
+                        ohm += holm_constriction(sigma[ma], sigma[mb], spot);
+                    }
+                    ohm += film_resistance(rho_film, spot);
+                }
+                let g = 1.0 / ohm;
+                if !g.is_finite() {
+                    return Err(frame_err(
+                        atoms,
+                        format!(
+                            "contact {}–{}: resistance {:e} Ω is too small to invert",
+                            atoms.ids[a], atoms.ids[b], ohm
+                        ),
+                    ));
+                }
+                edges.push((i, j, g));
             }
-            edges.push((i, j, g));
         }
+        Ok((edges, n_deep))
+    };
+    let parts: Vec<Result<(Edges, usize), ProcessError>> =
+        contacts.pairs.par_chunks(PAR_CHUNK).map(chunk).collect();
+    let mut edges = Vec::with_capacity(contacts.pairs.len());
+    let mut n_deep = 0;
+    for p in parts {
+        let (e, d) = p?;
+        if edges.is_empty() {
+            edges = e;
+        } else {
+            edges.extend_from_slice(&e);
+        }
+        n_deep += d;
     }
     Ok((edges, n_deep))
 }
+
+/// Items per chunk of the per-contact and per-particle loops run on the rayon pool.
+const PAR_CHUNK: usize = 8192;
 
 /// Potentials of every particle from an unpruned reduction's solution.
 fn field_of(
