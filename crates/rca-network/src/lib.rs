@@ -153,24 +153,30 @@ impl ContactNetwork {
         for &(row, _) in self.cathode.iter().chain(&self.anode) {
             local[row as usize] = TOUCHED;
         }
-        let mut rows_of: Vec<u32> = Vec::new();
-        for (row, l) in local.iter_mut().enumerate() {
-            if *l == TOUCHED {
-                *l = rows_of.len() as u32;
-                rows_of.push(row as u32);
-            }
+        // Touched rows numbered in row order without a branch per row (a third are touched).
+        let mut count = 0u32;
+        for l in local.iter_mut() {
+            let touched = *l == TOUCHED;
+            *l = if touched { count } else { u32::MAX };
+            count += u32::from(touched);
         }
-        let nl = rows_of.len();
+        let nl = count as usize;
+        let mut rows_of: Vec<u32> = vec![0; nl + 1];
+        for (row, &l) in local.iter().enumerate() {
+            // Untouched rows write the spare last slot.
+            rows_of[(l as usize).min(nl)] = row as u32;
+        }
+        rows_of.truncate(nl);
         // Graph nodes: 0 = cathode, 1 = anode, 2 + k = the k-th touched row.
-        let g_of = |row: u32| local[row as usize] as usize + 2;
+        let g_of = |row: u32| local[row as usize] + 2;
         // Ideal attachments map rows onto the electrode node.
-        let mut merged: Vec<usize> = (0..nl + 2).collect();
+        let mut merged: Vec<u32> = (0..nl as u32 + 2).collect();
         let mut ideal = vec![[false; 2]; nl];
         for (t, list) in [&self.cathode, &self.anode].into_iter().enumerate() {
             for &(row, a) in list {
                 if a == Attachment::Ideal {
-                    ideal[g_of(row) - 2][t] = true;
-                    merged[g_of(row)] = t;
+                    ideal[g_of(row) as usize - 2][t] = true;
+                    merged[g_of(row) as usize] = t as u32;
                 }
             }
         }
@@ -184,19 +190,19 @@ impl ContactNetwork {
         // The attachments come first: their electrode end is node 0 or 1, below every
         // particle, so with sorted attachment and contact lists (as the contact search and the
         // surface search deliver them) the whole list is sorted without a sort.
-        let mut all: Vec<(usize, usize, u32)> =
+        let mut all: Vec<(u32, u32, u32)> =
             Vec::with_capacity(self.edges.len() + self.cathode.len() + self.anode.len());
         let mut item = self.edges.len() as u32;
         for (t, list) in [&self.cathode, &self.anode].into_iter().enumerate() {
             for &(row, a) in list {
                 if let Attachment::Conductance(_) = a {
-                    all.push((merged[g_of(row)], t, item));
+                    all.push((merged[g_of(row) as usize], t as u32, item));
                     item += 1;
                 }
             }
         }
         for (k, &(a, b, _)) in self.edges.iter().enumerate() {
-            all.push((merged[g_of(a)], merged[g_of(b)], k as u32));
+            all.push((merged[g_of(a) as usize], merged[g_of(b) as usize], k as u32));
         }
         all.retain(|&(a, b, _)| a != b);
         for x in &mut all {
@@ -211,7 +217,7 @@ impl ContactNetwork {
         // Parallel edges merged: one pass from inputs to distinct node pairs.
         let mut passes = Vec::new();
         let mut first = reduce::Pass::select(std::iter::empty());
-        let mut edges: Vec<(usize, usize)> = Vec::with_capacity(all.len());
+        let mut edges: Vec<(u32, u32)> = Vec::with_capacity(all.len());
         for &(a, b, k) in &all {
             first.parts.push(reduce::Part::Edge(k));
             let end = first.parts.len() as u32;
@@ -225,47 +231,46 @@ impl ContactNetwork {
                 first.out_start.push(end);
             }
         }
+        drop(all);
         passes.push(first);
 
-        let mut uf = UnionFind::<usize>::new(nl + 2);
+        let mut uf = UnionFind::<u32>::new(nl + 2);
         for &(a, b) in &edges {
             uf.union(a, b);
         }
-        if !uf.equiv(CATHODE, ANODE) {
+        if !uf.equiv(CATHODE as u32, ANODE as u32) {
             return Ok(plan);
         }
 
-        let root = uf.find(CATHODE);
-        let alive: Vec<bool> = (0..nl + 2)
-            .map(|v| v >= 2 && merged[v] == v && uf.find(v) == root)
+        let root = uf.find(CATHODE as u32);
+        let alive: Vec<bool> = (0..nl as u32 + 2)
+            .map(|v| v >= 2 && merged[v as usize] == v && uf.find(v) == root)
             .collect();
         let n_component = alive.iter().filter(|&&a| a).count();
 
         // From here on only the component's nodes are numbered (terminals stay 0 and 1), so
         // the work is proportional to the network, not to the particles of the frame. The
         // numbering is monotonic, so the edge list stays sorted.
-        let mut compact = vec![usize::MAX; nl + 2];
-        let mut original = vec![CATHODE, ANODE];
-        compact[CATHODE] = CATHODE;
-        compact[ANODE] = ANODE;
+        let mut compact = vec![u32::MAX; nl + 2];
+        let mut original: Vec<u32> = vec![CATHODE as u32, ANODE as u32];
+        compact[CATHODE] = CATHODE as u32;
+        compact[ANODE] = ANODE as u32;
         for v in 2..nl + 2 {
             if alive[v] {
-                compact[v] = original.len();
-                original.push(v);
+                compact[v] = original.len() as u32;
+                original.push(v as u32);
             }
         }
         let m = original.len();
-        let in_component: Vec<usize> = (0..edges.len())
-            .filter(|&k| {
-                let (a, b) = edges[k];
-                (a < 2 || alive[a]) && (b < 2 || alive[b])
-            })
-            .collect();
-        let mut edges: Vec<(usize, usize)> = in_component
+        let keep =
+            |&(a, b): &(u32, u32)| (a < 2 || alive[a as usize]) && (b < 2 || alive[b as usize]);
+        let in_component = (0..edges.len()).filter(|&k| keep(&edges[k]));
+        passes.push(reduce::Pass::select(in_component));
+        let mut edges: Vec<(u32, u32)> = edges
             .iter()
-            .map(|&k| (compact[edges[k].0], compact[edges[k].1]))
+            .filter(|e| keep(e))
+            .map(|&(a, b)| (compact[a as usize], compact[b as usize]))
             .collect();
-        passes.push(reduce::Pass::select(in_component.into_iter()));
         let mut alive = vec![true; m];
         let (mut n_dangling, mut n_series) = (0, 0);
         // Dangling trees and series chains, until neither changes much: eliminating a chain
@@ -296,12 +301,13 @@ impl ContactNetwork {
         for v in 2..m {
             if alive[v] {
                 index[v] = nodes.len() as u32;
-                nodes.push(rows_of[original[v] - 2]);
+                nodes.push(rows_of[original[v] as usize - 2]);
             }
         }
         let mut ops = Vec::with_capacity(edges.len());
         for (k, &(x, y)) in edges.iter().enumerate() {
             let k = k as u32;
+            let (x, y) = (x as usize, y as usize);
             match (x, y) {
                 (CATHODE, ANODE) => ops.push(BuildOp::Direct(k)),
                 (t @ (CATHODE | ANODE), v) | (v, t @ (CATHODE | ANODE)) => {

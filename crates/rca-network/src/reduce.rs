@@ -91,12 +91,12 @@ struct Adjacency {
 }
 
 impl Adjacency {
-    fn new(n: usize, edges: &[(usize, usize)]) -> Self {
+    fn new(n: usize, edges: &[(u32, u32)]) -> Self {
         // u32 indices: half the memory traffic of usize (networks stay far below 2^32).
         let mut start = vec![0u32; n + 1];
         for &(a, b) in edges {
-            start[a + 1] += 1;
-            start[b + 1] += 1;
+            start[a as usize + 1] += 1;
+            start[b as usize + 1] += 1;
         }
         for v in 0..n {
             start[v + 1] += start[v];
@@ -104,6 +104,7 @@ impl Adjacency {
         let mut fill = start.clone();
         let mut list = vec![(0u32, 0u32); start[n] as usize];
         for (k, &(a, b)) in edges.iter().enumerate() {
+            let (a, b) = (a as usize, b as usize);
             list[fill[a] as usize] = (b as u32, k as u32);
             fill[a] += 1;
             list[fill[b] as usize] = (a as u32, k as u32);
@@ -135,9 +136,9 @@ impl Adjacency {
 /// conductances from those of `edges`, and the numbers of nodes dropped and eliminated.
 pub(crate) fn reduce_pass(
     n: usize,
-    edges: &[(usize, usize)],
+    edges: &[(u32, u32)],
     alive: &mut [bool],
-) -> (Vec<(usize, usize)>, Pass, usize, usize) {
+) -> (Vec<(u32, u32)>, Pass, usize, usize) {
     let adj = Adjacency::new(n, edges);
     // Dangling trees. `degree[v]` stays the number of surviving edges at every surviving node.
     let mut degree: Vec<u32> = (0..n).map(|v| adj.degree(v) as u32).collect();
@@ -158,13 +159,16 @@ pub(crate) fn reduce_pass(
             }
         }
     }
-    let live: Vec<bool> = edges.iter().map(|&(a, b)| alive[a] && alive[b]).collect();
+    let live: Vec<bool> = edges
+        .iter()
+        .map(|&(a, b)| alive[a as usize] && alive[b as usize])
+        .collect();
     // Series chains, over the surviving edges only.
     let links = |v: usize| adj.of(v).filter(|&(_, e)| live[e]);
     let is_link = |v: usize| v >= 2 && degree[v] == 2;
     let mut used = vec![false; edges.len()];
     // New chain edges: (a, b, start, len) into `chain_edges`.
-    let mut chains: Vec<(usize, usize, u32, u32)> = Vec::new();
+    let mut chains: Vec<(u32, u32, u32, u32)> = Vec::new();
     let mut pass = Pass::new();
     let mut eliminated = 0;
     let mut interior: Vec<usize> = Vec::new();
@@ -213,7 +217,7 @@ pub(crate) fn reduce_pass(
         if ends[0] != ends[1] {
             let (a, b) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
             let len = pass.chain_edges.len() - first_edge;
-            chains.push((a, b, first_edge as u32, len as u32));
+            chains.push((a as u32, b as u32, first_edge as u32, len as u32));
         } else {
             pass.chain_edges.truncate(first_edge);
         }
@@ -222,8 +226,8 @@ pub(crate) fn reduce_pass(
     // the few new chain edges need sorting, then one merge; parallel edges are summed in the
     // order they meet.
     chains.sort_unstable_by_key(|&(a, b, _, _)| (a, b));
-    let mut out: Vec<(usize, usize)> = Vec::with_capacity(edges.len());
-    let mut push = |key: (usize, usize), part: Part, pass: &mut Pass| {
+    let mut out: Vec<(u32, u32)> = Vec::with_capacity(edges.len());
+    let mut push = |key: (u32, u32), part: Part, pass: &mut Pass| {
         if out.last() != Some(&key) {
             if !out.is_empty() {
                 pass.close();
