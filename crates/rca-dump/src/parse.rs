@@ -590,12 +590,8 @@ fn parse_local(
             ),
         ));
     }
-    let n = row_capacity(raw, &h, layout.width);
-    let mut rows = LocalCols {
-        ids: [Vec::with_capacity(n), Vec::with_capacity(n)],
-        delta: layout.delta.map(|_| Vec::with_capacity(n)),
-        pos: (want_pos && layout.pos.is_some()).then(|| Vec::with_capacity(n)),
-    };
+    let want_delta = layout.delta.is_some();
+    let want_pos = want_pos && layout.pos.is_some();
     let pos_base = layout.pos.map(|c| {
         if layout.source == LocalSource::Wall {
             c - 3
@@ -609,10 +605,10 @@ fn parse_local(
         (layout.ids[0], Column::Int(0)),
         (layout.ids[1], Column::Int(1)),
     ];
-    if let (Some(c), true) = (layout.delta, rows.delta.is_some()) {
+    if let (Some(c), true) = (layout.delta, want_delta) {
         needed.push((c, Column::Float(0)));
     }
-    if let (Some(base), true) = (pos_base, rows.pos.is_some()) {
+    if let (Some(base), true) = (pos_base, want_pos) {
         needed.extend((0..6).map(|k| (base + k, Column::Float(1 + k))));
     }
     let mut plan = vec![Column::Skip; needed.iter().map(|n| n.0 + 1).max().unwrap_or(0)];
@@ -620,24 +616,28 @@ fn parse_local(
         plan[c] = role;
     }
     let distinct = plan.iter().filter(|c| **c != Column::Skip).count() == needed.len();
-    let fast = |rows: &mut LocalCols, line: &[u8]| {
+    let row = |line: &[u8]| {
         if !distinct {
-            return false;
+            return None;
         }
-        let Some((ints, floats)) = scan_row::<2, 7>(line, &plan, layout.width) else {
-            return false;
-        };
-        rows.ids[0].push(ints[0]);
-        rows.ids[1].push(ints[1]);
-        if let Some(d) = rows.delta.as_mut() {
-            d.push(floats[0]);
+        scan_row::<2, 7>(line, &plan, layout.width)
+    };
+    if let Some(cols) = par_local_rows(raw, &h, want_delta, want_pos, &row) {
+        let LocalCols { ids, delta, pos } = cols;
+        return Ok(LocalRows { h, ids, delta, pos });
+    }
+    let fast = |rows: &mut LocalCols, line: &[u8]| match row(line) {
+        Some((ints, floats)) => {
+            rows.push(ints, floats);
+            true
         }
-        if let Some(p) = rows.pos.as_mut() {
-            p.push([
-                floats[1], floats[2], floats[3], floats[4], floats[5], floats[6],
-            ]);
-        }
-        true
+        None => false,
+    };
+    let n = row_capacity(raw, &h, layout.width);
+    let mut rows = LocalCols {
+        ids: [Vec::with_capacity(n), Vec::with_capacity(n)],
+        delta: want_delta.then(|| Vec::with_capacity(n)),
+        pos: want_pos.then(|| Vec::with_capacity(n)),
     };
     for_rows(
         raw,
@@ -685,6 +685,75 @@ struct LocalCols {
     ids: [Vec<u64>; 2],
     delta: Option<Vec<f64>>,
     pos: Option<Vec<[f64; 6]>>,
+}
+
+impl LocalCols {
+    /// One row from the fast path's values (ids; overlap, then the six positions).
+    fn push(&mut self, ints: [u64; 2], floats: [f64; 7]) {
+        self.ids[0].push(ints[0]);
+        self.ids[1].push(ints[1]);
+        if let Some(d) = self.delta.as_mut() {
+            d.push(floats[0]);
+        }
+        if let Some(p) = self.pos.as_mut() {
+            p.push(six(&floats));
+        }
+    }
+}
+
+fn six(f: &[f64; 7]) -> [f64; 6] {
+    [f[1], f[2], f[3], f[4], f[5], f[6]]
+}
+
+/// The rows of a local dump by the fast path alone, chunk by chunk in parallel, as
+/// [`par_atom_rows`] does for atoms.
+fn par_local_rows(
+    raw: &RawFrame,
+    h: &Header,
+    want_delta: bool,
+    want_pos: bool,
+    row: &(impl Fn(&[u8]) -> Option<([u64; 2], [f64; 7])> + Sync),
+) -> Option<LocalCols> {
+    let chunks = par_chunks(raw, h)?;
+    let n = h.n_rows;
+    let (mut a, mut b) = (vec![0u64; n], vec![0u64; n]);
+    let mut delta = vec![0.0f64; if want_delta { n } else { 0 }];
+    let mut pos = vec![[0.0f64; 6]; if want_pos { n } else { 0 }];
+    let mut tasks = Vec::with_capacity(chunks.len());
+    {
+        let (mut a, mut b, mut d, mut p) = (&mut a[..], &mut b[..], &mut delta[..], &mut pos[..]);
+        for &(bytes, count) in &chunks {
+            let (a0, a1) = std::mem::take(&mut a).split_at_mut(count);
+            let (b0, b1) = std::mem::take(&mut b).split_at_mut(count);
+            let (d0, d1) = std::mem::take(&mut d).split_at_mut(if want_delta { count } else { 0 });
+            let (p0, p1) = std::mem::take(&mut p).split_at_mut(if want_pos { count } else { 0 });
+            tasks.push((bytes, a0, b0, d0, p0));
+            (a, b, d, p) = (a1, b1, d1, p1);
+        }
+    }
+    use rayon::prelude::*;
+    let ok = tasks.into_par_iter().all(|(bytes, a, b, d, p)| {
+        let mut start = 0;
+        for (k, end) in memchr::memchr_iter(b'\n', bytes).enumerate() {
+            let Some((ints, floats)) = row(&bytes[start..end]) else {
+                return false;
+            };
+            (a[k], b[k]) = (ints[0], ints[1]);
+            if want_delta {
+                d[k] = floats[0];
+            }
+            if want_pos {
+                p[k] = six(&floats);
+            }
+            start = end + 1;
+        }
+        true
+    });
+    ok.then_some(LocalCols {
+        ids: [a, b],
+        delta: want_delta.then_some(delta),
+        pos: want_pos.then_some(pos),
+    })
 }
 
 /// Parses a `compute pair/gran/local` frame laid out as `layout`.
@@ -864,6 +933,71 @@ mod tests {
         );
         let e = in_pool(3, || parse_atoms(&r)).unwrap_err().to_string();
         assert!(e.contains(&format!(":{}:", 10 + 2 * PAR_ROWS + 3)), "{e}");
+    }
+
+    #[test]
+    fn chunked_parallel_local_parse_equals_the_sequential_one() {
+        let layout =
+            LocalLayout::from_keywords(LocalSource::Pair, &["pos", "id", "delta"]).expect("layout");
+        let n = 3 * PAR_ROWS + 5;
+        let frame = |edit: &dyn Fn(usize, String) -> String| {
+            let mut s = format!(
+                "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ENTRIES\n{n}\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ENTRIES {}\n",
+                (1..=layout.width)
+                    .map(|k| format!("c_p[{k}]"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
+            for k in 0..n {
+                let line = format!(
+                    "0.1 0.2 0.3 0.4 0.5 0.{} {} {} 0 {:.17e}",
+                    k % 10,
+                    k + 1,
+                    k + 2,
+                    (k as f64 + 0.5) * 1e-7
+                );
+                s.push_str(&edit(k, line));
+                s.push('\n');
+            }
+            s
+        };
+        for (what, text) in [
+            ("plain", frame(&|_, l| l)),
+            (
+                "float id",
+                frame(&|k, l| {
+                    if k == 40_000 {
+                        l.replacen(" 0 ", ".0 0 ", 1)
+                    } else {
+                        l
+                    }
+                }),
+            ),
+            (
+                "bad overlap",
+                frame(&|k, l| if k == 2 * PAR_ROWS { l + "x" } else { l }),
+            ),
+        ] {
+            let r = raw(&text, true);
+            let one = in_pool(1, || parse_pairs(&r, &layout));
+            let three = in_pool(3, || parse_pairs(&r, &layout));
+            match (one, three) {
+                (Ok(a), Ok(b)) => {
+                    assert_eq!(
+                        (&a.id_i, &a.id_j, &a.delta),
+                        (&b.id_i, &b.id_j, &b.delta),
+                        "{what}"
+                    );
+                    assert_eq!(a.id_i.len(), n, "{what}");
+                }
+                (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{what}"),
+                (a, b) => panic!(
+                    "{what}: {:?} vs {:?}",
+                    a.map(|f| f.id_i.len()),
+                    b.map(|f| f.id_i.len())
+                ),
+            }
+        }
     }
 
     const HEAD: &str = "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type x y z radius vx \n";

@@ -170,14 +170,14 @@ impl FrameReader {
     fn find_next(&mut self) -> Option<usize> {
         let hay = &self.buf[self.start..];
         let from = self.searched.max(1);
-        let finder = memchr::memmem::Finder::new(MARKER);
-        let mut at = from;
-        while let Some(p) = finder.find(&hay[at..]) {
-            let p = at + p;
-            if hay[p - 1] == b'\n' {
+        // Rows are numbers and never hold a colon, so the colons are few (four per header)
+        // and a one-byte search runs faster than a search for the whole marker.
+        const HEAD: usize = 4; // "ITEM" before the colon
+        for c in memchr::memchr_iter(b':', hay.get(from + HEAD..).unwrap_or(&[])) {
+            let p = from + c; // where the marker would start
+            if hay[p..].starts_with(MARKER) && hay[p - 1] == b'\n' {
                 return Some(p);
             }
-            at = p + 1;
         }
         self.searched = hay.len().saturating_sub(MARKER.len());
         None
