@@ -32,8 +32,8 @@ col() { # CSV column by name from stdin
     python3 -c "import sys,csv; r=list(csv.DictReader(sys.stdin)); print(' '.join(x['$1'] for x in r))"
 }
 
-echo "| particles | input | MB | raw read (s) | rca 1 thread (s) | rca parse / contacts / graph / solve (s) | rca MB/s parse | peer (s) | peer stages sum (s) | speed-up (stages) | same R | rca RSS (MB) | peer RSS (MB) |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+echo "| particles | input | MB | raw read (s) | rca 1 thread (s) | rca 2 threads (s) | rca parse / contacts / graph / solve (s) | rca MB/s parse | peer (s) | peer stages sum (s) | speed-up (stages) | speed-up (wall) | same R | rca RSS (MB) | peer RSS (MB) |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for n in $sizes; do
     for variant in text pairs gzip; do
         dir=$out/n${n}_$variant
@@ -51,6 +51,7 @@ for n in $sizes; do
             raw=$(measure sh -c "cat $dir/atoms_* $(ls $dir/pairs_* 2>/dev/null | tr '\n' ' ') > /dev/null" | cut -d' ' -f1)
         fi
         read -r rt rmem < <(measure "$rca" process "$dir" --cathode electrode --anode base --threads 1 --quiet)
+        read -r rt2 _ < <(measure "$rca" process "$dir" --cathode electrode --anode base --threads 2 --quiet)
         csv=$("$rca" process "$dir" --cathode electrode --anode base --threads 1 --quiet --timings)
         stages=$(echo "$csv" | col parse_s)/$(echo "$csv" | col contacts_s)/$(echo "$csv" | col graph_s)/$(echo "$csv" | col solve_s)
         parse=$(echo "$csv" | col parse_s)
@@ -64,11 +65,12 @@ for n in $sizes; do
             r_peer=$(echo "$pcsv" | col resistance_ohm)
             same=$(python3 -c "a,b=float('$r_rca'),float('$r_peer'); print('yes' if a==b or abs(a-b)<=1e-9*abs(a) else f'NO ({a} vs {b})')")
             speed=$(python3 -c "print(f'{$psum/$rsum:.1f}x')")
+            wspeed=$(python3 -c "print(f'{$pt/$rt:.1f}x')")
         else
-            pt="-"; pmem="-"; psum="-"; same="-"; speed="-"
+            pt="-"; pmem="-"; psum="-"; same="-"; speed="-"; wspeed="-"
         fi
         stages_fmt=$(python3 -c "print(' / '.join(f'{float(x):.3f}' for x in '$stages'.split('/')))")
-        echo "| $n | $variant | $mb | $raw | $rt | $stages_fmt | $rate | $pt | $psum | $speed | $same | $rmem | $pmem |"
+        echo "| $n | $variant | $mb | $raw | $rt | $rt2 | $stages_fmt | $rate | $pt | $psum | $speed | $wspeed | $same | $rmem | $pmem |"
     done
 done
 
@@ -76,10 +78,13 @@ echo
 echo "Directory of frames (200 000 particles each), frames per second:"
 dir=$out/dir200k
 if [ ! -f "$dir/scene.toml" ]; then "$gen" frames --particles 200000 --frames 20 --seed 3 --out "$dir" 2>/dev/null; fi
+declare -A dsecs
 for t in 1 2; do
     read -r secs mem < <(measure "$rca" process "$dir" --cathode electrode --anode base --threads "$t" --quiet)
+    dsecs[$t]=$secs
     echo "- rca, $t thread(s): $secs s for 20 frames = $(python3 -c "print(f'{20/$secs:.1f}')") frames/s, peak RSS $mem MB"
 done
 read -r secs mem < <(measure $peer "$dir" --cathode electrode --anode base --no-rca-count -q)
 echo "- peer (one process): $secs s for 20 frames = $(python3 -c "print(f'{20/$secs:.2f}')") frames/s, peak RSS $mem MB"
+echo "- rca against the peer: $(python3 -c "print(f'{$secs/${dsecs[1]}:.1f}')")× on 1 thread, $(python3 -c "print(f'{$secs/${dsecs[2]}:.1f}')")× on 2 threads"
 cmp <("$rca" process "$dir" --cathode electrode --anode base --threads 1 --quiet) <("$rca" process "$dir" --cathode electrode --anode base --threads 2 --quiet) && echo "- 1 and 2 threads: byte-identical CSV"
