@@ -285,3 +285,44 @@ fn scene_mistakes() {
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("scene file not found"), "{}", r.stderr);
 }
+
+#[test]
+fn a_run_stopped_by_a_bad_frame_says_nothing_of_the_frames_after_it() {
+    // Frame 50000 names an unknown atom type; 50500, now the last, ends without its newline.
+    // On one thread each batch is one frame, and 50500 is read while 50000 is processed. With
+    // --fail-fast the run stops at 50000, and 50500 is not reported as skipped: its warning
+    // belongs to a batch never taken up.
+    let dir = edited("atoms_50000.liggghts", |t| set_field(t, 12, 1, "99"));
+    std::fs::remove_file(dir.path().join("atoms_51000.liggghts")).unwrap();
+    let last = dir.path().join("atoms_50500.liggghts");
+    let text = std::fs::read_to_string(&last).unwrap();
+    std::fs::write(&last, text.trim_end_matches('\n')).unwrap();
+    let args = |more: &[&str]| {
+        let mut a = vec![
+            "process",
+            dir.path().to_str().unwrap(),
+            "--cathode",
+            "electrode",
+            "--anode",
+            "base",
+            "--threads",
+            "1",
+        ];
+        a.extend_from_slice(more);
+        run(&a)
+    };
+    let r = args(&["--fail-fast"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("atom type 99"), "{}", r.stderr);
+    assert!(!r.stderr.contains("skipping"), "{}", r.stderr);
+    // Without --fail-fast: the error row, then the skipped last frame, told in that order.
+    let r = args(&[]);
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    let bad = r.stderr.find("atom type 99").expect("error told");
+    let skipped = r
+        .stderr
+        .find("skipping this last frame")
+        .expect("skip told");
+    assert!(bad < skipped, "{}", r.stderr);
+    assert_eq!(r.stdout.lines().count(), 2, "{}", r.stdout);
+}

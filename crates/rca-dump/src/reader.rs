@@ -156,7 +156,9 @@ impl FrameReader {
                 path: self.path.to_path_buf(),
                 source,
             })?;
-        if n == 0 {
+        // A bounded `read_to_end` stops short of its bound only at the end of the input, so
+        // a short read is the end: no further fill (and no reallocation of an exact buffer).
+        if n < want {
             self.eof = true;
         }
         if let Some(left) = &mut self.unread {
@@ -355,6 +357,25 @@ mod tests {
             let joined: Vec<u8> = frames.iter().flat_map(|f| f.bytes.clone()).collect();
             assert_eq!(joined, text.as_bytes());
         }
+    }
+
+    #[test]
+    fn a_one_frame_file_is_read_into_one_buffer_of_its_size() {
+        // Larger than one read block, so a growing buffer would have reallocated.
+        let rows: Vec<String> = (0..400_000)
+            .map(|k| format!("{k} 1 0.5 0.5 0.5 0.01"))
+            .collect();
+        let rows: Vec<&str> = rows.iter().map(String::as_str).collect();
+        let text = frame(3, &rows);
+        assert!(text.len() > 2 * BLOCK);
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("one.txt");
+        std::fs::write(&p, &text).unwrap();
+        let frames: Vec<RawFrame> = FrameReader::open(&p).unwrap().map(|f| f.unwrap()).collect();
+        assert_eq!(frames.len(), 1);
+        assert_eq!(frames[0].bytes, text.as_bytes());
+        // The file's size and one byte to see its end: no second fill, no spare block.
+        assert_eq!(frames[0].bytes.capacity(), text.len() + 1);
     }
 
     #[test]

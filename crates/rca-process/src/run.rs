@@ -317,7 +317,7 @@ pub fn run(
         frame_index: 0,
     };
     let batch_size = opts.batch.max(1);
-    let mut next = reading.batch(batch_size, opts, on_event);
+    let mut next = reading.batch(batch_size, opts);
     loop {
         let Batch {
             frames: batch,
@@ -325,7 +325,12 @@ pub fn run(
             finished,
             skipped,
         } = next;
-        summary.skipped += skipped;
+        // A batch's warnings are told when it is taken up (after the rows before it), so a
+        // batch read ahead but never processed says nothing.
+        summary.skipped += skipped.len();
+        for m in skipped {
+            on_event(RunEvent::SkippedLast(m));
+        }
         // The next batch is read while this one is processed, so the pool is never idle
         // while a batch is read (with one thread, this is just the two in turn).
         let more = pending.is_none() && !finished && !batch.is_empty();
@@ -336,7 +341,7 @@ pub fn run(
                     .map(|(input, _)| one_frame(input))
                     .collect::<Vec<Result<FrameLines, ProcessError>>>()
             },
-            || more.then(|| reading.batch(batch_size, opts, on_event)),
+            || more.then(|| reading.batch(batch_size, opts)),
         );
         for (res, (input, is_last)) in results.into_iter().zip(&batch) {
             match res {
@@ -424,23 +429,18 @@ struct Batch {
     pending: Option<ProcessError>,
     /// No frame is left.
     finished: bool,
-    /// Last frames left out as still being written.
-    skipped: usize,
+    /// Last frames left out as still being written, with the reason.
+    skipped: Vec<String>,
 }
 
 impl Reading {
     /// Reads up to `size` frames of this process's share.
-    fn batch(
-        &mut self,
-        size: usize,
-        opts: &RunOptions,
-        on_event: &(dyn Fn(RunEvent) + Sync),
-    ) -> Batch {
+    fn batch(&mut self, size: usize, opts: &RunOptions) -> Batch {
         let mut out = Batch {
             frames: Vec::with_capacity(size),
             pending: None,
             finished: false,
-            skipped: 0,
+            skipped: Vec::new(),
         };
         while out.frames.len() < size {
             let (raw, is_last) = match self.atoms.next_frame() {
@@ -481,12 +481,11 @@ impl Reading {
                             || p.as_ref().is_some_and(RawFrame::is_cut_short)
                             || w.as_ref().is_some_and(RawFrame::is_cut_short))
                     {
-                        on_event(RunEvent::SkippedLast(format!(
+                        out.skipped.push(format!(
                             "{}: timestep {}: the dump ends without a newline; skipping this last frame (still being written?)",
                             raw.path.display(),
                             raw.timestep
-                        )));
-                        out.skipped += 1;
+                        ));
                         break;
                     }
                     self.frame_index += 1;
@@ -509,10 +508,9 @@ impl Reading {
                 }
                 Ok((Err(missing), _)) | Ok((_, Err(missing))) => {
                     if is_last {
-                        on_event(RunEvent::SkippedLast(format!(
+                        out.skipped.push(format!(
                             "{missing}; skipping this last frame (still being written?)"
-                        )));
-                        out.skipped += 1;
+                        ));
                     } else {
                         out.pending = Some(missing);
                     }
