@@ -105,6 +105,12 @@ fn read_full(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
 impl FrameReader {
     /// Opens `path` for reading frame by frame.
     pub fn open(path: &Path) -> Result<Self, DumpError> {
+        Self::open_with(path, Vec::new())
+    }
+
+    /// [`open`](Self::open), reading into `buf` (emptied first; its capacity is reused).
+    pub fn open_with(path: &Path, mut buf: Vec<u8>) -> Result<Self, DumpError> {
+        buf.clear();
         let (inner, gz) = open_detected(path)?;
         let unread = if gz {
             None
@@ -114,7 +120,7 @@ impl FrameReader {
         Ok(FrameReader {
             path: Arc::new(path.to_path_buf()),
             inner,
-            buf: Vec::new(),
+            buf,
             start: 0,
             searched: 0,
             line: 1,
@@ -141,8 +147,16 @@ impl FrameReader {
         // being written) just takes more fills.
         let want = match self.unread {
             Some(left) if left > 0 && left < WHOLE => {
-                self.buf.reserve_exact(left as usize + 1);
-                left as usize + 1
+                let need = left as usize + 1;
+                if self.buf.is_empty() && self.buf.capacity() < need {
+                    // A new buffer (rather than a reallocation that would copy a recycled
+                    // one's stale bytes), an eighth larger than this file, so that it can
+                    // take the next files' frames, which differ in size by a little.
+                    self.buf = Vec::with_capacity((need + need / 8).next_multiple_of(1 << 16));
+                } else {
+                    self.buf.reserve_exact(need);
+                }
+                need
             }
             _ => {
                 self.buf.reserve(BLOCK);
@@ -374,8 +388,13 @@ mod tests {
         let frames: Vec<RawFrame> = FrameReader::open(&p).unwrap().map(|f| f.unwrap()).collect();
         assert_eq!(frames.len(), 1);
         assert_eq!(frames[0].bytes, text.as_bytes());
-        // The file's size and one byte to see its end: no second fill, no spare block.
-        assert_eq!(frames[0].bytes.capacity(), text.len() + 1);
+        // One buffer of the file's size and an eighth for later frames (a second fill would
+        // have grown it by half or more).
+        let cap = frames[0].bytes.capacity();
+        assert!(
+            cap > text.len() && cap <= text.len() * 9 / 8 + (1 << 16),
+            "{cap}"
+        );
     }
 
     #[test]

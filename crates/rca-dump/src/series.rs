@@ -91,7 +91,14 @@ pub struct DumpSeries {
     ahead: Option<RawFrame>,
     last: Option<(u64, PathBuf)>,
     done: bool,
+    /// Buffers of frames already processed, for the next files' frames (see [`recycle`]).
+    ///
+    /// [`recycle`]: DumpSeries::recycle
+    spare: Vec<Vec<u8>>,
 }
+
+/// Buffers kept for reuse at most (a run has two batches of frames in flight).
+const SPARE: usize = 16;
 
 impl DumpSeries {
     /// Orders `files` by their first timestep. Files with no frame are left out.
@@ -114,7 +121,20 @@ impl DumpSeries {
             ahead: None,
             last: None,
             done: false,
+            spare: Vec::new(),
         })
+    }
+
+    /// Takes back the bytes of a frame that is done with, to read a later file into: a frame's
+    /// text is tens of MB, and reusing its buffer saves a page fault per 4 KiB and keeps the
+    /// allocator from scattering buffers of slightly different sizes over the heap.
+    /// Kept only while files remain to be opened (a buffer is taken per file), so frames
+    /// cut from one multi-frame file are never hoarded.
+    pub fn recycle(&mut self, bytes: Vec<u8>) {
+        let files_left = self.files.len().saturating_sub(self.next_file);
+        if self.spare.len() < SPARE.min(files_left) && bytes.capacity() > 0 {
+            self.spare.push(bytes);
+        }
     }
 
     /// Leaves out, without reading them, the leading files whose frames all have timesteps
@@ -155,7 +175,8 @@ impl DumpSeries {
                 return Ok(None);
             };
             self.next_file += 1;
-            self.reader = Some(FrameReader::open(f)?);
+            let buf = self.spare.pop().unwrap_or_default();
+            self.reader = Some(FrameReader::open_with(f, buf)?);
         }
     }
 

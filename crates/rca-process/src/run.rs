@@ -404,6 +404,10 @@ pub fn run(
             summary.interrupted = true;
             break;
         }
+        // These frames are done with: their buffers take later files' frames.
+        for (input, _) in batch {
+            reading.recycle(input);
+        }
         match following {
             Some(n) => next = n,
             None => break,
@@ -419,6 +423,21 @@ struct Reading {
     walls: Option<LocalStream>,
     /// Frames read so far (for the MPI partition).
     frame_index: usize,
+}
+
+impl Reading {
+    /// Hands a processed frame's buffers back to the series they came from.
+    fn recycle(&mut self, input: FrameInput) {
+        self.atoms.recycle(input.atoms.bytes);
+        for (stream, raw) in [
+            (&mut self.pairs, input.pairs),
+            (&mut self.walls, input.walls),
+        ] {
+            if let (Some(s), Some(r)) = (stream.as_mut(), raw) {
+                s.series.recycle(r.bytes);
+            }
+        }
+    }
 }
 
 /// Frames read for one round of processing.
