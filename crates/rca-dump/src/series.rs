@@ -248,6 +248,29 @@ mod tests {
     }
 
     #[test]
+    fn recycled_buffers_carry_nothing_over() {
+        // Files of different sizes, each frame's buffer handed back before the next is read:
+        // a larger buffer is reused, a smaller one replaced; every frame is its file's bytes.
+        let dir = tempfile::tempdir().unwrap();
+        let mut texts = Vec::new();
+        for (k, pad) in [(1u64, 3000usize), (2, 100), (3, 9000), (4, 50)].into_iter() {
+            let text = frame(k) + &" ".repeat(pad) + "\n";
+            std::fs::write(dir.path().join(format!("d_{k}.txt")), &text).unwrap();
+            texts.push(text);
+        }
+        let files = (1..=4)
+            .map(|k| dir.path().join(format!("d_{k}.txt")))
+            .collect();
+        let mut series = DumpSeries::open(files).unwrap();
+        let mut seen = Vec::new();
+        while let Some((f, _)) = series.next_frame().unwrap() {
+            seen.push(String::from_utf8(f.bytes.clone()).unwrap());
+            series.recycle(f.bytes);
+        }
+        assert_eq!(seen, texts);
+    }
+
+    #[test]
     fn orders_per_frame_files_numerically_and_checks_overlap() {
         let dir = tempfile::tempdir().unwrap();
         let mut files = Vec::new();
