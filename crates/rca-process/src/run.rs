@@ -514,15 +514,17 @@ impl Reading {
                         .partition
                         .is_none_or(|(rank, ranks)| (self.frame_index - 1) % ranks == rank)
                         && opts.after.is_none_or(|after| raw.timestep > after);
+                    let input = FrameInput {
+                        atoms: raw,
+                        pairs: p,
+                        walls: w,
+                    };
                     if mine {
-                        out.frames.push((
-                            FrameInput {
-                                atoms: raw,
-                                pairs: p,
-                                walls: w,
-                            },
-                            is_last,
-                        ));
+                        out.frames.push((input, is_last));
+                    } else {
+                        // Another rank's frame (or one done before): its buffers serve the
+                        // next files.
+                        self.recycle(input);
                     }
                 }
                 Ok((Err(missing), _)) | Ok((_, Err(missing))) => {
