@@ -182,11 +182,13 @@ pub(crate) fn scan_row<const I: usize, const F: usize>(
                 let s = i;
                 let mut v = 0u64;
                 while i < len && line[i].is_ascii_digit() {
-                    v = v * 10 + u64::from(line[i] - b'0');
-                    i += 1;
-                    if i - s > 19 {
+                    // Nineteen digits always fit in a u64; a twentieth goes to the slow path
+                    // (checked before multiplying, which would overflow).
+                    if i - s == 19 {
                         return None;
                     }
+                    v = v * 10 + u64::from(line[i] - b'0');
+                    i += 1;
                 }
                 if i == s {
                     return None;
@@ -265,6 +267,12 @@ mod tests {
         let good = b"17 2 1.5e-3 -0.25 xx 3.0000000000000004 9 9\r";
         let (ints, floats) = scan_row::<2, 3>(good, &plan, 8).expect("plain row");
         assert_eq!(ints, [17, 2]);
+        // Nineteen digits are the most the fast path takes.
+        let big = b"9999999999999999999 2 1 1 xx 3 9 9";
+        assert_eq!(
+            scan_row::<2, 3>(big, &plan, 8).map(|r| r.0),
+            Some([9_999_999_999_999_999_999, 2])
+        );
         assert_eq!(floats, [1.5e-3, -0.25, 3.0000000000000004]);
         for (bad, why) in [
             (&b"17 2 1.5e-3 -0.25 xx 3 9"[..], "one column short"),
@@ -275,6 +283,14 @@ mod tests {
             (b"17 2 nan 1 xx 3 9 9", "not finite"),
             (b"17 2 1e400 1 xx 3 9 9", "overflows"),
             (b"12345678901234567890 2 1 1 xx 3 9 9", "twenty digits"),
+            (
+                b"99999999999999999999 2 1 1 xx 3 9 9",
+                "twenty nines (the 20th digit overflows)",
+            ),
+            (
+                b"17 99999999999999999999 1 1 xx 3 9 9",
+                "a twenty-digit type",
+            ),
             (b"17 2x 1 1 xx 3 9 9", "a type with a suffix"),
             (b"", "empty"),
         ] {
