@@ -44,14 +44,7 @@ fn truncated_last_frame_is_skipped_with_a_warning() {
     let p = dir.path().join("atoms_51000.liggghts");
     let text = std::fs::read_to_string(&p).unwrap();
     std::fs::write(&p, &text[..text.len() * 2 / 3]).unwrap();
-    let r = run(&[
-        "process",
-        dir.path().to_str().unwrap(),
-        "--cathode",
-        "electrode",
-        "--anode",
-        "base",
-    ]);
+    let r = process_fixture(dir.path(), &[]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(
         r.stderr.contains("warning: ")
@@ -298,18 +291,9 @@ fn a_run_stopped_by_a_bad_frame_says_nothing_of_the_frames_after_it() {
     let text = std::fs::read_to_string(&last).unwrap();
     std::fs::write(&last, text.trim_end_matches('\n')).unwrap();
     let args = |more: &[&str]| {
-        let mut a = vec![
-            "process",
-            dir.path().to_str().unwrap(),
-            "--cathode",
-            "electrode",
-            "--anode",
-            "base",
-            "--threads",
-            "1",
-        ];
+        let mut a = vec!["--threads", "1"];
         a.extend_from_slice(more);
-        run(&a)
+        process_fixture(dir.path(), &a)
     };
     let r = args(&["--fail-fast"]);
     assert_eq!(r.code, 2, "{}", r.stderr);

@@ -74,6 +74,22 @@ pub fn run(args: &[&str]) -> Run {
     run
 }
 
+/// Runs `rca process DIR --cathode electrode --anode base EXTRA…` (the LIGGGHTS fixtures'
+/// surfaces), whatever its exit code.
+pub fn process_fixture(dir: &Path, extra: &[&str]) -> Run {
+    let d = dir.to_string_lossy().into_owned();
+    let mut args = vec![
+        "process",
+        d.as_str(),
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+    ];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
 /// Runs `rca process DIR --cathode bottom --anode top`, asserting success.
 pub fn process_ok(dir: &Path, extra: &[&str]) -> Vec<HashMap<String, String>> {
     let d = dir.to_string_lossy().into_owned();

@@ -73,14 +73,7 @@ fn every_cut_of_a_middle_or_last_frame() {
         for (what, at) in cuts(&text) {
             let dir = copy_fixture("liggghts_small");
             std::fs::write(dir.path().join(file), &text[..at]).unwrap();
-            let r = run(&[
-                "process",
-                dir.path().to_str().unwrap(),
-                "--cathode",
-                "electrode",
-                "--anode",
-                "base",
-            ]);
+            let r = process_fixture(dir.path(), &[]);
             let statuses: Vec<String> = r.rows().iter().map(|r| r["status"].clone()).collect();
             let ctx = format!(
                 "{file} cut {what}: exit {} rows {statuses:?}\n{}",
