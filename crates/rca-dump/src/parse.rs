@@ -325,6 +325,20 @@ fn par_chunks<'a>(raw: &'a RawFrame, h: &Header) -> Option<Vec<(&'a [u8], usize)
     (chunks.iter().map(|c| c.1).sum::<usize>() == h.n_rows).then_some(chunks)
 }
 
+/// `v` cut into consecutive parts of `counts[k]` items, one per chunk; an empty `v` (a column
+/// not asked for) gives empty parts.
+fn split_counts<'a, T>(mut v: &'a mut [T], counts: &[usize]) -> Vec<&'a mut [T]> {
+    let asked = !v.is_empty();
+    counts
+        .iter()
+        .map(|&c| {
+            let (part, rest) = std::mem::take(&mut v).split_at_mut(if asked { c } else { 0 });
+            v = rest;
+            part
+        })
+        .collect()
+}
+
 /// The rows of an atom frame by the fast path alone, chunk by chunk in parallel, each chunk
 /// writing its own part of the columns. `None` when [`par_chunks`] declines or any row is not
 /// plain; the rows, when they come, are those the sequential parse gives.
@@ -341,19 +355,15 @@ fn par_atom_rows(
         vec![[0.0f64; 3]; n],
         vec![0.0f64; n],
     );
-    let mut tasks = Vec::with_capacity(chunks.len());
-    {
-        let (mut i, mut t, mut p, mut r) =
-            (&mut ids[..], &mut types[..], &mut pos[..], &mut radius[..]);
-        for &(bytes, count) in &chunks {
-            let (i0, i1) = std::mem::take(&mut i).split_at_mut(count);
-            let (t0, t1) = std::mem::take(&mut t).split_at_mut(count);
-            let (p0, p1) = std::mem::take(&mut p).split_at_mut(count);
-            let (r0, r1) = std::mem::take(&mut r).split_at_mut(count);
-            tasks.push((bytes, i0, t0, p0, r0));
-            (i, t, p, r) = (i1, t1, p1, r1);
-        }
-    }
+    let counts: Vec<usize> = chunks.iter().map(|c| c.1).collect();
+    let tasks: Vec<_> = chunks
+        .iter()
+        .zip(split_counts(&mut ids, &counts))
+        .zip(split_counts(&mut types, &counts))
+        .zip(split_counts(&mut pos, &counts))
+        .zip(split_counts(&mut radius, &counts))
+        .map(|((((c, i), t), p), r)| (c.0, i, t, p, r))
+        .collect();
     use rayon::prelude::*;
     let ok = tasks.into_par_iter().all(|(bytes, i, t, p, r)| {
         // Exactly `i.len()` newline-ended lines (counted by `par_chunks`).
@@ -719,18 +729,15 @@ fn par_local_rows(
     let (mut a, mut b) = (vec![0u64; n], vec![0u64; n]);
     let mut delta = vec![0.0f64; if want_delta { n } else { 0 }];
     let mut pos = vec![[0.0f64; 6]; if want_pos { n } else { 0 }];
-    let mut tasks = Vec::with_capacity(chunks.len());
-    {
-        let (mut a, mut b, mut d, mut p) = (&mut a[..], &mut b[..], &mut delta[..], &mut pos[..]);
-        for &(bytes, count) in &chunks {
-            let (a0, a1) = std::mem::take(&mut a).split_at_mut(count);
-            let (b0, b1) = std::mem::take(&mut b).split_at_mut(count);
-            let (d0, d1) = std::mem::take(&mut d).split_at_mut(if want_delta { count } else { 0 });
-            let (p0, p1) = std::mem::take(&mut p).split_at_mut(if want_pos { count } else { 0 });
-            tasks.push((bytes, a0, b0, d0, p0));
-            (a, b, d, p) = (a1, b1, d1, p1);
-        }
-    }
+    let counts: Vec<usize> = chunks.iter().map(|c| c.1).collect();
+    let tasks: Vec<_> = chunks
+        .iter()
+        .zip(split_counts(&mut a, &counts))
+        .zip(split_counts(&mut b, &counts))
+        .zip(split_counts(&mut delta, &counts))
+        .zip(split_counts(&mut pos, &counts))
+        .map(|((((c, a), b), d), p)| (c.0, a, b, d, p))
+        .collect();
     use rayon::prelude::*;
     let ok = tasks.into_par_iter().all(|(bytes, a, b, d, p)| {
         let mut start = 0;
@@ -898,6 +905,11 @@ mod tests {
                 }),
             ),
         ];
+        // The plain frame does take the chunked path on several threads (and not on one).
+        let plain = raw(&cases[0].1, true);
+        let h = header_of(&plain, DumpKind::Atoms).unwrap();
+        assert!(in_pool(3, || par_chunks(&plain, &h)).is_some_and(|c| c.len() >= 2));
+        assert!(in_pool(1, || par_chunks(&plain, &h)).is_none());
         for (what, text) in cases {
             for last in [true, false] {
                 let r = raw(&text, last);
@@ -961,6 +973,9 @@ mod tests {
             }
             s
         };
+        let plain = raw(&frame(&|_, l| l), true);
+        let h = header_of(&plain, DumpKind::Local).unwrap();
+        assert!(in_pool(3, || par_chunks(&plain, &h)).is_some_and(|c| c.len() >= 2));
         for (what, text) in [
             ("plain", frame(&|_, l| l)),
             (

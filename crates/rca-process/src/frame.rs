@@ -612,7 +612,7 @@ fn pair_conductances(
     };
     let parts: Vec<Result<(Edges, usize), ProcessError>> =
         contacts.pairs.par_chunks(PAR_CHUNK).map(chunk).collect();
-    let mut edges = Vec::with_capacity(contacts.pairs.len());
+    let mut edges = Edges::new();
     let mut n_deep = 0;
     for p in parts {
         let (e, d) = p?;
