@@ -11,6 +11,9 @@ use rayon::prelude::*;
 
 use crate::vec3::V3;
 
+/// Particles per parallel task of the pair search.
+const CHUNK: usize = 512;
+
 /// Pairs `(i, j)`, `i < j`, within `ri + rj + skin`, sorted. `x` in m.
 pub fn build_pairs(x: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
     let n = x.len();
@@ -42,11 +45,16 @@ pub fn build_pairs(x: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
     };
     let ncell = d[0] * d[1] * d[2];
     let lin = |c: [usize; 3]| (c[2] * d[1] + c[1]) * d[0] + c[0];
-    // Counting sort of particles by cell (stable: particle order within a cell).
-    let cells: Vec<usize> = x.iter().map(|p| lin(cell_of(p))).collect();
-    let mut start = vec![0usize; ncell + 1];
+    // Counting sort of particles by cell (stable: particle order within a cell), with the
+    // positions and radii copied in cell order so that a cell's candidates are contiguous.
+    let cells: Vec<u32> = x
+        .par_iter()
+        .with_min_len(CHUNK)
+        .map(|p| lin(cell_of(p)) as u32)
+        .collect();
+    let mut start = vec![0u32; ncell + 1];
     for &c in &cells {
-        start[c + 1] += 1;
+        start[c as usize + 1] += 1;
     }
     for c in 0..ncell {
         start[c + 1] += start[c];
@@ -54,52 +62,57 @@ pub fn build_pairs(x: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
     let mut fill = start.clone();
     let mut order = vec![0u32; n];
     for (i, &c) in cells.iter().enumerate() {
-        order[fill[c]] = i as u32;
-        fill[c] += 1;
+        order[fill[c as usize] as usize] = i as u32;
+        fill[c as usize] += 1;
     }
-    let per: Vec<Vec<u32>> = (0..n)
+    let xs: Vec<V3> = order.iter().map(|&i| x[i as usize]).collect();
+    let rs: Vec<f64> = order.iter().map(|&i| radius[i as usize]).collect();
+    let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
-        .with_min_len(64)
-        .map(|i| {
-            let c = cell_of(&x[i]);
+        .map(|c| {
             let mut out = Vec::new();
-            for dz in -1i64..=1 {
-                for dy in -1i64..=1 {
-                    for dx in -1i64..=1 {
-                        let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                        if (0..3).any(|k| q[k] < 0 || q[k] >= d[k] as i64) {
-                            continue;
-                        }
-                        let cc = lin([q[0] as usize, q[1] as usize, q[2] as usize]);
-                        for &j in &order[start[cc]..start[cc + 1]] {
+            let mut js: Vec<u32> = Vec::new();
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                js.clear();
+                let ci = cell_of(&x[i]);
+                let xi = x[i];
+                let z = ci[2].saturating_sub(1)..=(ci[2] + 1).min(d[2] - 1);
+                for cz in z {
+                    for cy in ci[1].saturating_sub(1)..=(ci[1] + 1).min(d[1] - 1) {
+                        // The three cells along x are adjacent in the cell order: one run.
+                        let row = (cz * d[1] + cy) * d[0];
+                        let a = start[row + ci[0].saturating_sub(1)] as usize;
+                        let b = start[row + (ci[0] + 1).min(d[0] - 1) + 1] as usize;
+                        for s in a..b {
+                            let j = order[s];
                             if (j as usize) <= i {
                                 continue;
                             }
-                            let j_ = j as usize;
-                            let cut = radius[i] + radius[j_] + skin;
-                            let dd = [x[i][0] - x[j_][0], x[i][1] - x[j_][1], x[i][2] - x[j_][2]];
+                            let cut = radius[i] + rs[s] + skin;
+                            let dd = [xi[0] - xs[s][0], xi[1] - xs[s][1], xi[2] - xs[s][2]];
                             if dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2] < cut * cut {
-                                out.push(j);
+                                js.push(j);
                             }
                         }
                     }
                 }
+                js.sort_unstable();
+                out.extend(js.iter().map(|&j| (i as u32, j)));
             }
-            out.sort_unstable();
             out
         })
         .collect();
-    let mut pairs = Vec::with_capacity(per.iter().map(Vec::len).sum());
-    for (i, js) in per.into_iter().enumerate() {
-        pairs.extend(js.into_iter().map(|j| (i as u32, j)));
+    let mut pairs = Vec::with_capacity(chunks.iter().map(Vec::len).sum());
+    for c in chunks {
+        pairs.extend(c);
     }
     pairs
 }
 
 /// For each particle, the pairs it belongs to, in pair order: CSR `(start, entries)` where
-/// an entry is `(pair index, true if the particle is the pair's i)`.
-pub fn incidence(n: usize, pairs: &[(u32, u32)]) -> (Vec<usize>, Vec<(u32, bool)>) {
-    let mut start = vec![0usize; n + 1];
+/// an entry is `2 · pair index + 1` if the particle is the pair's i, `2 · pair index` if j.
+pub fn incidence(n: usize, pairs: &[(u32, u32)]) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; n + 1];
     for &(i, j) in pairs {
         start[i as usize + 1] += 1;
         start[j as usize + 1] += 1;
@@ -108,11 +121,12 @@ pub fn incidence(n: usize, pairs: &[(u32, u32)]) -> (Vec<usize>, Vec<(u32, bool)
         start[k + 1] += start[k];
     }
     let mut fill = start.clone();
-    let mut entries = vec![(0u32, false); start[n]];
+    let mut entries = vec![0u32; start[n] as usize];
     for (p, &(i, j)) in pairs.iter().enumerate() {
-        entries[fill[i as usize]] = (p as u32, true);
+        let p = p as u32;
+        entries[fill[i as usize] as usize] = 2 * p + 1;
         fill[i as usize] += 1;
-        entries[fill[j as usize]] = (p as u32, false);
+        entries[fill[j as usize] as usize] = 2 * p;
         fill[j as usize] += 1;
     }
     (start, entries)
@@ -150,9 +164,9 @@ mod tests {
             let (s, e) = incidence(n, &got);
             assert_eq!(e.len(), 2 * got.len());
             for i in 0..n {
-                for &(p, first) in &e[s[i]..s[i + 1]] {
-                    let (a, b) = got[p as usize];
-                    assert_eq!(if first { a } else { b } as usize, i);
+                for &q in &e[s[i] as usize..s[i + 1] as usize] {
+                    let (a, b) = got[(q >> 1) as usize];
+                    assert_eq!(if q & 1 == 1 { a } else { b } as usize, i);
                 }
             }
         }

@@ -223,16 +223,33 @@ pub fn hertz_history(
     update: bool,
     dt: f64,
 ) -> ContactOut {
+    if c.is_wall {
+        hertz::<true>(t, c, shear, update, dt)
+    } else {
+        hertz::<false>(t, c, shear, update, dt)
+    }
+}
+
+/// [`hertz_history`] with the pair/wall choice made at compile time (the engine's loops call
+/// this, so neither carries the other's branches). `c.is_wall` is ignored.
+#[inline(always)]
+pub(crate) fn hertz<const WALL: bool>(
+    t: &ContactTable,
+    c: &ContactIn,
+    shear: &mut V3,
+    update: bool,
+    dt: f64,
+) -> ContactOut {
     let k = t.idx(c.itype, c.jtype);
     let rinv = 1.0 / c.r;
     let en = scale(c.delta, rinv);
-    let radsum = if c.is_wall { c.radi } else { c.radi + c.radj };
+    let radsum = if WALL { c.radi } else { c.radi + c.radj };
     let deltan = radsum - c.r;
 
     // surface_model_default.h
     let vn = dot(c.vrel, en);
     let vt = sub(c.vrel, scale(en, vn));
-    let (cri, crj, wr) = if c.is_wall {
+    let (cri, crj, wr) = if WALL {
         let cr = c.radi - 0.5 * deltan;
         (cr, 0.0, scale(c.omega_i, cr * rinv))
     } else {
@@ -247,12 +264,12 @@ pub fn hertz_history(
     let vtr = sub(vt, cross(wr, c.delta));
 
     // normal_model_hertz.h
-    let reff = if c.is_wall {
+    let reff = if WALL {
         c.radi
     } else {
         c.radi * c.radj / (c.radi + c.radj)
     };
-    let meff = if c.is_wall {
+    let meff = if WALL {
         c.mi
     } else {
         c.mi * c.mj / (c.mi + c.mj)
@@ -300,18 +317,14 @@ pub fn hertz_history(
     // rolling_model_cdt.h
     let mu_r = t.mu_roll[k];
     if mu_r > 0.0 {
-        let w = if c.is_wall {
-            wr
-        } else {
-            sub(c.omega_i, c.omega_j)
-        };
+        let w = if WALL { wr } else { sub(c.omega_i, c.omega_j) };
         let wmag = dot(w, w).sqrt();
         if wmag > 0.0 {
             let mut tr = scale(w, mu_r * kn * deltan * reff / wmag);
             let tn = dot(tr, en);
             tr = sub(tr, scale(en, tn));
             torque_i = sub(torque_i, tr);
-            if !c.is_wall {
+            if !WALL {
                 torque_j = add(torque_j, tr);
             }
         }

@@ -6,17 +6,18 @@
 //! in wall order and gravity last; no atomics or thread-dependent reductions. So a step gives
 //! the same bits for any number of threads.
 
-use std::collections::HashMap;
-
 use rayon::prelude::*;
 
 use crate::cells::{build_pairs, incidence};
-use crate::contact::{ContactIn, ContactOut, ContactTable, hertz_history};
+use crate::contact::{ContactIn, ContactTable, hertz};
 use crate::integrate;
 use crate::vec3::{V3, ZERO, add_assign, dot, scale, sub, sub_assign};
 use crate::walls::{Wall, WallHit};
 
+/// Particles per parallel task.
 const MIN_LEN: usize = 256;
+/// Pairs per parallel task.
+const PAIR_CHUNK: usize = 1024;
 
 /// Particle arrays (structure of arrays), in ascending id order.
 #[derive(Clone, Debug, Default)]
@@ -76,6 +77,56 @@ pub struct WallRow {
     pub force: V3,
 }
 
+/// The force of one touching pair, kept for the per-particle sums and the contact dump.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairForce {
+    /// On i, N (on j the opposite).
+    force: V3,
+    /// On i, N m.
+    torque_i: V3,
+    /// On j, N m.
+    torque_j: V3,
+}
+
+/// A wall a particle may touch before the next neighbour build, with its contact history.
+#[derive(Clone, Copy, Debug)]
+struct WallSlot {
+    /// Index into `Engine::walls`.
+    wall: u32,
+    /// Tangential history, m.
+    shear: V3,
+    /// Contact and force on the particle (N) of the last force computation.
+    out: Option<(WallHit, V3)>,
+}
+
+/// Verlet lists: particle pairs (sorted by (i, j), i < j) and, per particle, the walls within
+/// reach, both valid until some particle has moved half the skin from `x_build`; indices are
+/// those of the current particle arrays (removals compact them, see [`Engine::remove`]).
+#[derive(Clone, Debug, Default)]
+struct Lists {
+    pairs: Vec<(u32, u32)>,
+    /// Tangential history per pair, m.
+    shear: Vec<V3>,
+    /// Whether the pair touched in the last force computation.
+    touch: Vec<bool>,
+    out: Vec<PairForce>,
+    /// CSR of the pairs of each particle, in pair order: `2 · pair + (particle is i)`.
+    inc_start: Vec<u32>,
+    inc: Vec<u32>,
+    /// CSR of the wall slots of each particle, in wall order.
+    wall_start: Vec<u32>,
+    walls: Vec<WallSlot>,
+    /// Positions at the build, m.
+    x_build: Vec<V3>,
+}
+
+impl Lists {
+    /// Particles the lists cover (those of the last build still present).
+    fn len(&self) -> usize {
+        self.x_build.len()
+    }
+}
+
 /// The DEM state.
 pub struct Engine {
     /// Particles.
@@ -96,16 +147,11 @@ pub struct Engine {
     pub step: u64,
     /// Neighbour list builds done.
     pub n_builds: u64,
-    pairs: Vec<(u32, u32)>,
-    pair_ids: Vec<(u32, u32)>,
-    shear: Vec<V3>,
-    pair_out: Vec<Option<ContactOut>>,
-    inc_start: Vec<usize>,
-    inc: Vec<(u32, bool)>,
-    x_build: Vec<V3>,
-    wall_shear: Vec<V3>,
-    wall_out: Vec<Option<(WallHit, V3)>>,
+    lists: Lists,
+    /// Particles were added (or positions set from outside) since the last build.
     dirty: bool,
+    /// Some particle moved more than half the skin since the last build (set by the drift).
+    moved: bool,
 }
 
 impl Engine {
@@ -128,16 +174,9 @@ impl Engine {
             skin,
             step: 0,
             n_builds: 0,
-            pairs: Vec::new(),
-            pair_ids: Vec::new(),
-            shear: Vec::new(),
-            pair_out: Vec::new(),
-            inc_start: vec![0],
-            inc: Vec::new(),
-            x_build: Vec::new(),
-            wall_shear: Vec::new(),
-            wall_out: Vec::new(),
+            lists: Lists::default(),
             dirty: true,
+            moved: false,
         }
     }
 
@@ -155,111 +194,178 @@ impl Engine {
         p.torque.push(ZERO);
         p.radius.push(radius);
         p.mass.push(mass);
-        let nw = self.nw();
-        self.wall_shear.extend(std::iter::repeat_n(ZERO, nw));
-        self.wall_out.extend(std::iter::repeat_n(None, nw));
         self.dirty = true;
     }
 
     /// Removes the particles with `kill[i]`, keeping the order of the rest (and their
-    /// contact histories).
+    /// contact histories). The neighbour lists are compacted, not rebuilt: what remains is
+    /// still a valid Verlet list, so the forces are those a rebuild would give.
     pub fn remove(&mut self, kill: &[bool]) {
         if !kill.iter().any(|&k| k) {
             return;
         }
-        let nw = self.nw();
-        fn keep<T: Copy>(v: &mut Vec<T>, kill: &[bool], stride: usize) {
+        fn keep<T: Copy>(v: &mut Vec<T>, kill: &[bool]) {
             let mut w = 0;
-            for i in 0..kill.len() {
+            for i in 0..v.len() {
                 if !kill[i] {
-                    for s in 0..stride {
-                        v[w * stride + s] = v[i * stride + s];
-                    }
+                    v[w] = v[i];
                     w += 1;
                 }
             }
-            v.truncate(w * stride);
+            v.truncate(w);
         }
         let p = &mut self.p;
-        keep(&mut p.id, kill, 1);
-        keep(&mut p.typ, kill, 1);
-        keep(&mut p.x, kill, 1);
-        keep(&mut p.v, kill, 1);
-        keep(&mut p.omega, kill, 1);
-        keep(&mut p.f, kill, 1);
-        keep(&mut p.torque, kill, 1);
-        keep(&mut p.radius, kill, 1);
-        keep(&mut p.mass, kill, 1);
-        keep(&mut self.wall_shear, kill, nw);
-        keep(&mut self.wall_out, kill, nw);
-        self.dirty = true;
-    }
+        keep(&mut p.id, kill);
+        keep(&mut p.typ, kill);
+        keep(&mut p.x, kill);
+        keep(&mut p.v, kill);
+        keep(&mut p.omega, kill);
+        keep(&mut p.f, kill);
+        keep(&mut p.torque, kill);
+        keep(&mut p.radius, kill);
+        keep(&mut p.mass, kill);
 
-    /// Wall slots per particle (at least one, so the per-particle chunks exist).
-    fn nw(&self) -> usize {
-        self.walls.len().max(1)
+        // New index of each listed particle (order kept, so pair order is kept).
+        let l = &mut self.lists;
+        let nl = l.len();
+        let mut map = vec![u32::MAX; nl];
+        let mut w = 0u32;
+        for i in 0..nl {
+            if !kill[i] {
+                map[i] = w;
+                w += 1;
+            }
+        }
+        let mut k = 0;
+        for q in 0..l.pairs.len() {
+            let (i, j) = l.pairs[q];
+            let (a, b) = (map[i as usize], map[j as usize]);
+            if a != u32::MAX && b != u32::MAX {
+                l.pairs[k] = (a, b);
+                l.shear[k] = l.shear[q];
+                l.touch[k] = l.touch[q];
+                l.out[k] = l.out[q];
+                k += 1;
+            }
+        }
+        l.pairs.truncate(k);
+        l.shear.truncate(k);
+        l.touch.truncate(k);
+        l.out.truncate(k);
+        let mut start = Vec::with_capacity(w as usize + 1);
+        start.push(0u32);
+        let mut s = 0;
+        for i in 0..nl {
+            if !kill[i] {
+                let (a, b) = (l.wall_start[i] as usize, l.wall_start[i + 1] as usize);
+                l.walls.copy_within(a..b, s);
+                s += b - a;
+                start.push(s as u32);
+            }
+        }
+        l.walls.truncate(s);
+        l.wall_start = start;
+        keep(&mut l.x_build, &kill[..nl]);
+        let (s, e) = incidence(l.len(), &l.pairs);
+        l.inc_start = s;
+        l.inc = e;
     }
 
     fn rebuild(&mut self) {
-        let old: HashMap<(u32, u32), V3> = self
-            .pair_ids
-            .iter()
-            .zip(&self.shear)
-            .filter(|(_, s)| **s != ZERO)
-            .map(|(k, s)| (*k, *s))
-            .collect();
-        self.pairs = build_pairs(&self.p.x, &self.p.radius, self.skin);
-        let id = &self.p.id;
-        self.pair_ids = self
-            .pairs
-            .iter()
-            .map(|&(i, j)| (id[i as usize], id[j as usize]))
-            .collect();
-        self.shear = self
-            .pair_ids
-            .iter()
-            .map(|k| old.get(k).copied().unwrap_or(ZERO))
-            .collect();
-        self.pair_out = vec![None; self.pairs.len()];
-        let (s, e) = incidence(self.p.len(), &self.pairs);
-        self.inc_start = s;
-        self.inc = e;
-        self.x_build = self.p.x.clone();
-        self.dirty = false;
-        self.n_builds += 1;
-    }
+        let p = &self.p;
+        let old = std::mem::take(&mut self.lists);
+        let pairs = build_pairs(&p.x, &p.radius, self.skin);
+        let mut shear = vec![ZERO; pairs.len()];
+        shear
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(pairs.par_chunks(PAIR_CHUNK))
+            .for_each(|(s, new)| carry_over(&old.pairs, &old.shear, new, s));
+        let (inc_start, inc) = incidence(p.len(), &pairs);
 
-    fn needs_rebuild(&self) -> bool {
-        if self.dirty {
-            return true;
-        }
-        let trigger = 0.25 * self.skin * self.skin;
-        self.p
-            .x
-            .par_iter()
-            .zip(self.x_build.par_iter())
+        // Walls within reach: the distance to a wall changes by at most the displacement
+        // (every shape's distance is 1-Lipschitz), and a particle moves at most half the skin
+        // before the next build, so `d < r + skin` keeps every wall it can touch.
+        let skin = self.skin;
+        let walls = &self.walls;
+        let per: Vec<(Vec<u32>, Vec<WallSlot>)> = (0..p.len())
+            .into_par_iter()
             .with_min_len(MIN_LEN)
-            .any(|(a, b)| {
-                let d = sub(*a, *b);
-                dot(d, d) > trigger
-            })
+            .fold(
+                || (Vec::new(), Vec::new()),
+                |(mut counts, mut slots): (Vec<u32>, Vec<WallSlot>), i| {
+                    let before = slots.len();
+                    let prev: &[WallSlot] = if i < old.len() {
+                        &old.walls[old.wall_start[i] as usize..old.wall_start[i + 1] as usize]
+                    } else {
+                        &[]
+                    };
+                    for (w, wall) in walls.iter().enumerate() {
+                        if wall.signed_distance(p.x[i]) < p.radius[i] + skin {
+                            let shear = prev
+                                .iter()
+                                .find(|s| s.wall == w as u32)
+                                .map_or(ZERO, |s| s.shear);
+                            slots.push(WallSlot {
+                                wall: w as u32,
+                                shear,
+                                out: None,
+                            });
+                        }
+                    }
+                    counts.push((slots.len() - before) as u32);
+                    (counts, slots)
+                },
+            )
+            .collect();
+        let mut wall_start = Vec::with_capacity(p.len() + 1);
+        wall_start.push(0u32);
+        let mut wslots = Vec::with_capacity(per.iter().map(|c| c.1.len()).sum());
+        for (counts, slots) in per {
+            for c in counts {
+                let last = *wall_start.last().unwrap_or(&0);
+                wall_start.push(last + c);
+            }
+            wslots.extend(slots);
+        }
+        self.lists = Lists {
+            touch: vec![false; pairs.len()],
+            out: vec![PairForce::default(); pairs.len()],
+            pairs,
+            shear,
+            inc_start,
+            inc,
+            wall_start,
+            walls: wslots,
+            x_build: p.x.clone(),
+        };
+        self.dirty = false;
+        self.moved = false;
+        self.n_builds += 1;
     }
 
     /// The force computation (`update` = advance the contact histories; LIGGGHTS' set-up
     /// computation at the start of a run does not).
     pub fn compute_forces(&mut self, update: bool) {
-        if self.needs_rebuild() {
+        self.forces(update, false);
+    }
+
+    /// Forces, and with `integrate` the final half-kick of each particle right after its
+    /// force is summed (the same arithmetic as [`integrate::final_`], in one pass).
+    fn forces(&mut self, update: bool, integrate: bool) {
+        if self.dirty || self.moved || self.lists.len() != self.p.len() {
             self.rebuild();
         }
         let dt = self.dt;
         let table = &self.table;
         let p = &self.p;
-        self.pairs
+        let l = &mut self.lists;
+        l.pairs
             .par_iter()
-            .zip(self.shear.par_iter_mut())
-            .zip(self.pair_out.par_iter_mut())
-            .with_min_len(MIN_LEN)
-            .for_each(|((&(i, j), s), out)| {
+            .zip(l.shear.par_iter_mut())
+            .zip(l.touch.par_iter_mut())
+            .zip(l.out.par_iter_mut())
+            .with_min_len(PAIR_CHUNK)
+            .for_each(|(((&(i, j), s), touch), out)| {
                 let (i, j) = (i as usize, j as usize);
                 let delta = sub(p.x[i], p.x[j]);
                 let rsq = dot(delta, delta);
@@ -279,77 +385,115 @@ impl Engine {
                         jtype: p.typ[j],
                         is_wall: false,
                     };
-                    *out = Some(hertz_history(table, &c, s, update, dt));
+                    let o = hertz::<false>(table, &c, s, update, dt);
+                    *out = PairForce {
+                        force: o.force,
+                        torque_i: o.torque_i,
+                        torque_j: o.torque_j,
+                    };
+                    *touch = true;
                 } else {
                     *s = ZERO;
-                    *out = None;
+                    *touch = false;
                 }
             });
-        let nw = self.walls.len().max(1);
+
+        // Per particle: its pairs in pair order, its walls in wall order, gravity last.
         let walls = &self.walls;
         let wall_type = self.wall_type;
         let gravity = self.gravity;
-        let pair_out = &self.pair_out;
-        let inc_start = &self.inc_start;
-        let inc = &self.inc;
+        let (touch, out, inc_start, inc) = (&l.touch, &l.out, &l.inc_start, &l.inc);
+        let wall_start = &l.wall_start;
+        let n = self.p.len();
+        let mut wall_chunks = Vec::with_capacity(n.div_ceil(MIN_LEN));
+        let mut rest = l.walls.as_mut_slice();
+        for a in (0..n).step_by(MIN_LEN) {
+            let b = (a + MIN_LEN).min(n);
+            let (head, tail) = rest.split_at_mut((wall_start[b] - wall_start[a]) as usize);
+            wall_chunks.push(head);
+            rest = tail;
+        }
         let p = &mut self.p;
-        let (x, v, omega, radius, mass, typ) = (&p.x, &p.v, &p.omega, &p.radius, &p.mass, &p.typ);
-        p.f.par_iter_mut()
-            .zip(p.torque.par_iter_mut())
-            .zip(self.wall_shear.par_chunks_mut(nw))
-            .zip(self.wall_out.par_chunks_mut(nw))
+        let (x, radius, mass, typ) = (&p.x, &p.radius, &p.mass, &p.typ);
+        let dtf = 0.5 * dt;
+        let dtfrotate = dtf / integrate::INERTIA;
+        p.f.par_chunks_mut(MIN_LEN)
+            .zip(p.torque.par_chunks_mut(MIN_LEN))
+            .zip(p.v.par_chunks_mut(MIN_LEN))
+            .zip(p.omega.par_chunks_mut(MIN_LEN))
+            .zip(wall_chunks.into_par_iter())
             .enumerate()
-            .with_min_len(MIN_LEN)
-            .for_each(|(i, (((f, t), wsh), wout))| {
-                let mut fi = ZERO;
-                let mut ti = ZERO;
-                for &(k, first) in &inc[inc_start[i]..inc_start[i + 1]] {
-                    if let Some(o) = &pair_out[k as usize] {
-                        if first {
-                            add_assign(&mut fi, o.force);
-                            add_assign(&mut ti, o.torque_i);
-                        } else {
-                            sub_assign(&mut fi, o.force);
-                            add_assign(&mut ti, o.torque_j);
+            .for_each(|(c, ((((f, t), v), omega), wslots))| {
+                let a = c * MIN_LEN;
+                let w0 = wall_start[a];
+                for q in 0..f.len() {
+                    let i = a + q;
+                    let mut fi = ZERO;
+                    let mut ti = ZERO;
+                    for &e in &inc[inc_start[i] as usize..inc_start[i + 1] as usize] {
+                        let k = (e >> 1) as usize;
+                        if touch[k] {
+                            let o = &out[k];
+                            if e & 1 == 1 {
+                                add_assign(&mut fi, o.force);
+                                add_assign(&mut ti, o.torque_i);
+                            } else {
+                                sub_assign(&mut fi, o.force);
+                                add_assign(&mut ti, o.torque_j);
+                            }
+                        }
+                    }
+                    let ws = &mut wslots
+                        [(wall_start[i] - w0) as usize..(wall_start[i + 1] - w0) as usize];
+                    for slot in ws {
+                        match walls[slot.wall as usize].hit(x[i], radius[i]) {
+                            Some(hit) => {
+                                let c = ContactIn {
+                                    delta: hit.delta,
+                                    r: hit.r,
+                                    radi: radius[i],
+                                    radj: 0.0,
+                                    mi: mass[i],
+                                    mj: 0.0,
+                                    vrel: v[q],
+                                    omega_i: omega[q],
+                                    omega_j: ZERO,
+                                    itype: typ[i],
+                                    jtype: wall_type,
+                                    is_wall: true,
+                                };
+                                let o = hertz::<true>(table, &c, &mut slot.shear, update, dt);
+                                add_assign(&mut fi, o.force);
+                                add_assign(&mut ti, o.torque_i);
+                                slot.out = Some((hit, o.force));
+                            }
+                            None => {
+                                slot.shear = ZERO;
+                                slot.out = None;
+                            }
+                        }
+                    }
+                    add_assign(&mut fi, scale(gravity, mass[i]));
+                    f[q] = fi;
+                    t[q] = ti;
+                    if integrate {
+                        let dtfm = dtf / mass[i];
+                        for k in 0..3 {
+                            v[q][k] += dtfm * fi[k];
+                        }
+                        let dtirotate = dtfrotate / (radius[i] * radius[i] * mass[i]);
+                        for k in 0..3 {
+                            omega[q][k] += dtirotate * ti[k];
                         }
                     }
                 }
-                for (w, wall) in walls.iter().enumerate() {
-                    match wall.hit(x[i], radius[i]) {
-                        Some(hit) => {
-                            let c = ContactIn {
-                                delta: hit.delta,
-                                r: hit.r,
-                                radi: radius[i],
-                                radj: 0.0,
-                                mi: mass[i],
-                                mj: 0.0,
-                                vrel: v[i],
-                                omega_i: omega[i],
-                                omega_j: ZERO,
-                                itype: typ[i],
-                                jtype: wall_type,
-                                is_wall: true,
-                            };
-                            let o = hertz_history(table, &c, &mut wsh[w], update, dt);
-                            add_assign(&mut fi, o.force);
-                            add_assign(&mut ti, o.torque_i);
-                            wout[w] = Some((hit, o.force));
-                        }
-                        None => {
-                            wsh[w] = ZERO;
-                            wout[w] = None;
-                        }
-                    }
-                }
-                add_assign(&mut fi, scale(gravity, mass[i]));
-                *f = fi;
-                *t = ti;
             });
     }
 
-    /// Set-up force computation before the first step of a run (no history update).
+    /// Set-up force computation before the first step of a run (no history update). The
+    /// neighbour lists are rebuilt, so positions set from outside since the last step count.
     pub fn setup(&mut self) {
+        self.dirty = true;
         self.compute_forces(false);
     }
 
@@ -357,7 +501,8 @@ impl Engine {
     /// removed between this and [`Engine::end_step`] (LIGGGHTS' `pre_exchange`).
     pub fn begin_step(&mut self) {
         let p = &mut self.p;
-        integrate::initial(
+        let trigger = 0.25 * self.skin * self.skin;
+        let moved = integrate::initial(
             self.dt,
             &mut p.x,
             &mut p.v,
@@ -366,29 +511,15 @@ impl Engine {
             &p.torque,
             &p.radius,
             &p.mass,
+            (&self.lists.x_build, trigger),
         );
+        self.moved |= moved;
         self.step += 1;
     }
 
     /// Second half: neighbour check, forces, final integration.
     pub fn end_step(&mut self) {
-        self.compute_forces(true);
-        let p = &mut self.p;
-        integrate::final_(
-            self.dt,
-            &mut p.v,
-            &mut p.omega,
-            &p.f,
-            &p.torque,
-            &p.radius,
-            &p.mass,
-        );
-    }
-
-    /// One full step.
-    pub fn step(&mut self) {
-        self.begin_step();
-        self.end_step();
+        self.forces(true, true);
     }
 
     /// Translational kinetic energy `Σ ½ m v²`, J (LIGGGHTS thermo `ke` with `norm no`).
@@ -413,38 +544,65 @@ impl Engine {
 
     /// Touching pairs of the last force computation, in pair order.
     pub fn pair_rows(&self) -> Vec<PairRow> {
-        self.pairs
-            .iter()
-            .zip(&self.pair_out)
-            .filter_map(|(&(i, j), o)| {
-                o.map(|o| PairRow {
-                    i: i as usize,
-                    j: j as usize,
-                    force: o.force,
-                })
+        let l = &self.lists;
+        (0..l.pairs.len())
+            .filter(|&k| l.touch[k])
+            .map(|k| PairRow {
+                i: l.pairs[k].0 as usize,
+                j: l.pairs[k].1 as usize,
+                force: l.out[k].force,
             })
             .collect()
     }
 
     /// Wall contacts of the last force computation, by particle then wall.
     pub fn wall_rows(&self) -> Vec<WallRow> {
-        let nw = self.walls.len().max(1);
-        self.wall_out
-            .iter()
-            .enumerate()
-            .filter_map(|(k, o)| {
-                o.map(|(hit, force)| WallRow {
-                    i: k / nw,
-                    wall: k % nw,
-                    hit,
-                    force,
-                })
+        let l = &self.lists;
+        (0..l.len())
+            .flat_map(|i| {
+                l.walls[l.wall_start[i] as usize..l.wall_start[i + 1] as usize]
+                    .iter()
+                    .filter_map(move |s| {
+                        s.out.map(|(hit, force)| WallRow {
+                            i,
+                            wall: s.wall as usize,
+                            hit,
+                            force,
+                        })
+                    })
             })
             .collect()
     }
 
-    /// Tangential history of the wall contact of particle `i` with wall `w`, m.
+    /// Tangential history of the wall contact of particle `i` with wall `w`, m (zero when the
+    /// wall is out of reach).
     pub fn wall_shear(&self, i: usize, w: usize) -> V3 {
-        self.wall_shear[i * self.walls.len().max(1) + w]
+        let l = &self.lists;
+        if i >= l.len() {
+            return ZERO;
+        }
+        l.walls[l.wall_start[i] as usize..l.wall_start[i + 1] as usize]
+            .iter()
+            .find(|s| s.wall as usize == w)
+            .map_or(ZERO, |s| s.shear)
+    }
+}
+
+/// The histories of `new` pairs (a sorted run of a sorted list) taken over from the sorted
+/// `old` list with its `old_shear`; pairs not in `old` start from zero.
+fn carry_over(old: &[(u32, u32)], old_shear: &[V3], new: &[(u32, u32)], out: &mut [V3]) {
+    let Some(first) = new.first() else {
+        return;
+    };
+    let mut k = old.partition_point(|q| q < first);
+    for (s, q) in out.iter_mut().zip(new) {
+        while k < old.len() && old[k] < *q {
+            k += 1;
+        }
+        *s = if k < old.len() && old[k] == *q {
+            old_shear[k]
+        } else {
+            ZERO
+        };
     }
 }

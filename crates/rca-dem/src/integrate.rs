@@ -13,10 +13,13 @@ use rayon::prelude::*;
 
 use crate::vec3::V3;
 
-const INERTIA: f64 = 0.4;
+/// Moment of inertia of a solid sphere over `m r²`.
+pub(crate) const INERTIA: f64 = 0.4;
 const MIN_LEN: usize = 256;
 
-/// First half: kick with the old forces, drift, kick the spin.
+/// First half: kick with the old forces, drift, kick the spin. Returns whether some particle
+/// listed in `build.0` (positions at the last neighbour build, m) is now farther than
+/// `√build.1` from it.
 pub fn initial(
     dt: f64,
     x: &mut [V3],
@@ -26,15 +29,17 @@ pub fn initial(
     t: &[V3],
     radius: &[f64],
     mass: &[f64],
-) {
+    build: (&[V3], f64),
+) -> bool {
     let dtf = 0.5 * dt;
     let dtfrotate = dtf / INERTIA;
+    let (x_build, trigger) = build;
     x.par_iter_mut()
         .zip(v.par_iter_mut())
         .zip(omega.par_iter_mut())
         .enumerate()
         .with_min_len(MIN_LEN)
-        .for_each(|(i, ((x, v), w))| {
+        .map(|(i, ((x, v), w))| {
             let dtfm = dtf / mass[i];
             for k in 0..3 {
                 v[k] += dtfm * f[i][k];
@@ -44,7 +49,12 @@ pub fn initial(
             for k in 0..3 {
                 w[k] += dtirotate * t[i][k];
             }
-        });
+            x_build.get(i).is_some_and(|b| {
+                let d = [x[0] - b[0], x[1] - b[1], x[2] - b[2]];
+                d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > trigger
+            })
+        })
+        .reduce(|| false, |a, b| a || b)
 }
 
 /// Second half: kick velocity and spin with the new forces.
