@@ -522,6 +522,12 @@ impl Engine {
         self.forces(true, true);
     }
 
+    /// One full step.
+    pub fn step(&mut self) {
+        self.begin_step();
+        self.end_step();
+    }
+
     /// Translational kinetic energy `Σ ½ m v²`, J (LIGGGHTS thermo `ke` with `norm no`).
     pub fn kinetic_energy(&self) -> f64 {
         self.p
