@@ -240,10 +240,59 @@ pub(crate) fn hertz<const WALL: bool>(
     update: bool,
     dt: f64,
 ) -> ContactOut {
-    let k = t.idx(c.itype, c.jtype);
+    let pc = PairConst::new::<WALL>(t, c);
+    hertz_with::<WALL>(t, c, &pc, shear, update, dt)
+}
+
+/// What a contact's force needs of the two bodies besides their motion: constant while the
+/// pair stays in the neighbour list (radii, masses and types do not change), so the engine
+/// computes it once per list build, with the same arithmetic as [`hertz_history`].
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct PairConst {
+    /// `Ri + Rj` (wall: `Ri`), m.
+    pub radsum: f64,
+    /// `R*`, m.
+    pub reff: f64,
+    /// `m*`, kg.
+    pub meff: f64,
+    /// Index of the type pair in the coefficient table.
+    pub coef: u32,
+}
+
+impl PairConst {
+    #[inline(always)]
+    pub(crate) fn new<const WALL: bool>(t: &ContactTable, c: &ContactIn) -> Self {
+        PairConst {
+            radsum: if WALL { c.radi } else { c.radi + c.radj },
+            reff: if WALL {
+                c.radi
+            } else {
+                c.radi * c.radj / (c.radi + c.radj)
+            },
+            meff: if WALL {
+                c.mi
+            } else {
+                c.mi * c.mj / (c.mi + c.mj)
+            },
+            coef: t.idx(c.itype, c.jtype) as u32,
+        }
+    }
+}
+
+/// [`hertz`] with the pair's constants given (`pc` must be `PairConst::new` of `c`).
+#[inline(always)]
+pub(crate) fn hertz_with<const WALL: bool>(
+    t: &ContactTable,
+    c: &ContactIn,
+    pc: &PairConst,
+    shear: &mut V3,
+    update: bool,
+    dt: f64,
+) -> ContactOut {
+    let k = pc.coef as usize;
     let rinv = 1.0 / c.r;
     let en = scale(c.delta, rinv);
-    let radsum = if WALL { c.radi } else { c.radi + c.radj };
+    let radsum = pc.radsum;
     let deltan = radsum - c.r;
 
     // surface_model_default.h
@@ -264,16 +313,7 @@ pub(crate) fn hertz<const WALL: bool>(
     let vtr = sub(vt, cross(wr, c.delta));
 
     // normal_model_hertz.h
-    let reff = if WALL {
-        c.radi
-    } else {
-        c.radi * c.radj / (c.radi + c.radj)
-    };
-    let meff = if WALL {
-        c.mi
-    } else {
-        c.mi * c.mj / (c.mi + c.mj)
-    };
+    let (reff, meff) = (pc.reff, pc.meff);
     let sqrtval = (reff * deltan).sqrt();
     let sn = 2. * t.yeff[k] * sqrtval;
     let st = 8. * t.geff[k] * sqrtval;

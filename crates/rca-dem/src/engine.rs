@@ -1,15 +1,24 @@
 //! The DEM core: particles, the Verlet neighbour list with per-contact tangential history,
 //! walls with per-(particle, wall) history, gravity and the integrator.
 //!
-//! Determinism: pair forces are computed once per pair into a per-pair slot (in parallel,
-//! each slot written by one task), then every particle sums its pairs in pair order, its walls
-//! in wall order and gravity last; no atomics or thread-dependent reductions. So a step gives
-//! the same bits for any number of threads.
+//! Determinism: every particle sums its pair forces in pair order — the pairs are sorted by
+//! (i, j), so that is the order of the partner index — then its walls in wall order and
+//! gravity last; each pair's force is computed once, from the lower index's side. Any way of
+//! computing that keeps this order gives the same bits, and the step uses two:
+//!
+//! * the first block of the pair list (all of it on one thread) is swept serially and each
+//!   force is added straight into both particles' sums: a particle's contributions arrive in
+//!   pair order because the pairs are visited in order;
+//! * the rest of the list is computed in parallel into per-pair slots, and each particle then
+//!   adds the slots of its pairs past the first block, in pair order, to what the sweep gave.
+//!
+//! No atomics, no reduction whose order depends on scheduling: a step gives the same bits for
+//! any number of threads, and the same as summing every pair from slots.
 
 use rayon::prelude::*;
 
 use crate::cells::{build_pairs, incidence};
-use crate::contact::{ContactIn, ContactTable, hertz};
+use crate::contact::{ContactIn, ContactOut, ContactTable, PairConst, hertz, hertz_with};
 use crate::integrate;
 use crate::vec3::{V3, ZERO, add_assign, dot, scale, sub, sub_assign};
 use crate::walls::{Wall, WallHit};
@@ -82,10 +91,21 @@ pub struct WallRow {
 struct PairForce {
     /// On i, N (on j the opposite).
     force: V3,
-    /// On i, N m.
+    /// On i, N m (only for pairs summed from slots).
     torque_i: V3,
-    /// On j, N m.
+    /// On j, N m (only for pairs summed from slots).
     torque_j: V3,
+}
+
+/// A pair's history and constants.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairState {
+    /// Tangential history, m.
+    shear: V3,
+    /// `R*` (m), `m*` (kg), coefficient index.
+    reff: f64,
+    meff: f64,
+    coef: u32,
 }
 
 /// A wall a particle may touch before the next neighbour build, with its contact history.
@@ -105,9 +125,10 @@ struct WallSlot {
 #[derive(Clone, Debug, Default)]
 struct Lists {
     pairs: Vec<(u32, u32)>,
-    /// Tangential history per pair, m.
-    shear: Vec<V3>,
-    /// Whether the pair touched in the last force computation.
+    /// `Ri + Rj` per pair, m.
+    radsum: Vec<f64>,
+    state: Vec<PairState>,
+    /// Whether the pair touched in the last force computation (if not, its history is 0).
     touch: Vec<bool>,
     out: Vec<PairForce>,
     /// CSR of the pairs of each particle, in pair order: `2 · pair + (particle is i)`.
@@ -152,6 +173,78 @@ pub struct Engine {
     dirty: bool,
     /// Some particle moved more than half the skin since the last build (set by the drift).
     moved: bool,
+}
+
+/// What the pair forces read of the particles (so that the forces can be written meanwhile).
+#[derive(Clone, Copy)]
+struct View<'a> {
+    x: &'a [V3],
+    v: &'a [V3],
+    omega: &'a [V3],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    typ: &'a [u32],
+}
+
+impl View<'_> {
+    /// The contact of listed pair `(i, j)` if it touches (`radsum = Ri + Rj`, m).
+    #[inline(always)]
+    fn contact(&self, i: usize, j: usize, radsum: f64) -> Option<ContactIn> {
+        let delta = sub(self.x[i], self.x[j]);
+        let rsq = dot(delta, delta);
+        if rsq < radsum * radsum {
+            Some(ContactIn {
+                delta,
+                r: rsq.sqrt(),
+                radi: self.radius[i],
+                radj: self.radius[j],
+                mi: self.mass[i],
+                mj: self.mass[j],
+                vrel: sub(self.v[i], self.v[j]),
+                omega_i: self.omega[i],
+                omega_j: self.omega[j],
+                itype: self.typ[i],
+                jtype: self.typ[j],
+                is_wall: false,
+            })
+        } else {
+            None
+        }
+    }
+}
+
+/// The force of pair `k` on its two particles, or `None` (history cleared) if it does not
+/// touch.
+#[inline(always)]
+fn pair_force(
+    view: &View,
+    table: &ContactTable,
+    (i, j): (u32, u32),
+    radsum: f64,
+    st: &mut PairState,
+    touch: &mut bool,
+    update: bool,
+    dt: f64,
+) -> Option<ContactOut> {
+    match view.contact(i as usize, j as usize, radsum) {
+        Some(c) => {
+            let pc = PairConst {
+                radsum,
+                reff: st.reff,
+                meff: st.meff,
+                coef: st.coef,
+            };
+            *touch = true;
+            Some(hertz_with::<false>(table, &c, &pc, &mut st.shear, update, dt))
+        }
+        None => {
+            if *touch {
+                st.shear = ZERO;
+                *touch = false;
+            }
+            None
+        }
+    }
 }
 
 impl Engine {
@@ -242,14 +335,16 @@ impl Engine {
             let (a, b) = (map[i as usize], map[j as usize]);
             if a != u32::MAX && b != u32::MAX {
                 l.pairs[k] = (a, b);
-                l.shear[k] = l.shear[q];
+                l.radsum[k] = l.radsum[q];
+                l.state[k] = l.state[q];
                 l.touch[k] = l.touch[q];
                 l.out[k] = l.out[q];
                 k += 1;
             }
         }
         l.pairs.truncate(k);
-        l.shear.truncate(k);
+        l.radsum.truncate(k);
+        l.state.truncate(k);
         l.touch.truncate(k);
         l.out.truncate(k);
         let mut start = Vec::with_capacity(w as usize + 1);
@@ -275,11 +370,41 @@ impl Engine {
         let p = &self.p;
         let old = std::mem::take(&mut self.lists);
         let pairs = build_pairs(&p.x, &p.radius, self.skin);
-        let mut shear = vec![ZERO; pairs.len()];
-        shear
+        let np = pairs.len();
+        let mut radsum = vec![0.0; np];
+        let mut state = vec![PairState::default(); np];
+        let mut touch = vec![false; np];
+        let table = &self.table;
+        radsum
             .par_chunks_mut(PAIR_CHUNK)
+            .zip(state.par_chunks_mut(PAIR_CHUNK))
+            .zip(touch.par_chunks_mut(PAIR_CHUNK))
             .zip(pairs.par_chunks(PAIR_CHUNK))
-            .for_each(|(s, new)| carry_over(&old.pairs, &old.shear, new, s));
+            .for_each(|(((rs, st), tc), new)| {
+                carry_over(&old, new, st, tc);
+                for ((&(i, j), r), s) in new.iter().zip(rs).zip(st) {
+                    let (i, j) = (i as usize, j as usize);
+                    let c = ContactIn {
+                        delta: ZERO,
+                        r: 0.0,
+                        radi: p.radius[i],
+                        radj: p.radius[j],
+                        mi: p.mass[i],
+                        mj: p.mass[j],
+                        vrel: ZERO,
+                        omega_i: ZERO,
+                        omega_j: ZERO,
+                        itype: p.typ[i],
+                        jtype: p.typ[j],
+                        is_wall: false,
+                    };
+                    let pc = PairConst::new::<false>(table, &c);
+                    *r = pc.radsum;
+                    s.reff = pc.reff;
+                    s.meff = pc.meff;
+                    s.coef = pc.coef;
+                }
+            });
         let (inc_start, inc) = incidence(p.len(), &pairs);
 
         // Walls within reach: the distance to a wall changes by at most the displacement
@@ -327,11 +452,15 @@ impl Engine {
             }
             wslots.extend(slots);
         }
+        let mut out = old.out;
+        out.clear();
+        out.resize(np, PairForce::default());
         self.lists = Lists {
-            touch: vec![false; pairs.len()],
-            out: vec![PairForce::default(); pairs.len()],
             pairs,
-            shear,
+            radsum,
+            state,
+            touch,
+            out,
             inc_start,
             inc,
             wall_start,
@@ -357,48 +486,71 @@ impl Engine {
         }
         let dt = self.dt;
         let table = &self.table;
-        let p = &self.p;
         let l = &mut self.lists;
-        l.pairs
-            .par_iter()
-            .zip(l.shear.par_iter_mut())
-            .zip(l.touch.par_iter_mut())
-            .zip(l.out.par_iter_mut())
-            .with_min_len(PAIR_CHUNK)
-            .for_each(|(((&(i, j), s), touch), out)| {
-                let (i, j) = (i as usize, j as usize);
-                let delta = sub(p.x[i], p.x[j]);
-                let rsq = dot(delta, delta);
-                let radsum = p.radius[i] + p.radius[j];
-                if rsq < radsum * radsum {
-                    let c = ContactIn {
-                        delta,
-                        r: rsq.sqrt(),
-                        radi: p.radius[i],
-                        radj: p.radius[j],
-                        mi: p.mass[i],
-                        mj: p.mass[j],
-                        vrel: sub(p.v[i], p.v[j]),
-                        omega_i: p.omega[i],
-                        omega_j: p.omega[j],
-                        itype: p.typ[i],
-                        jtype: p.typ[j],
-                        is_wall: false,
-                    };
-                    let o = hertz::<false>(table, &c, s, update, dt);
-                    *out = PairForce {
-                        force: o.force,
-                        torque_i: o.torque_i,
-                        torque_j: o.torque_j,
-                    };
-                    *touch = true;
-                } else {
-                    *s = ZERO;
-                    *touch = false;
+        let np = l.pairs.len();
+        // The serial sweep's share: everything on one thread; on more, a little less than one
+        // thread's part, since the slots of the rest are summed afterwards.
+        let threads = rayon::current_num_threads();
+        let first = if threads <= 1 {
+            np
+        } else {
+            np * 9 / (10 * threads)
+        };
+        let p = &mut self.p;
+        let view = View {
+            x: &p.x,
+            v: &p.v,
+            omega: &p.omega,
+            radius: &p.radius,
+            mass: &p.mass,
+            typ: &p.typ,
+        };
+        let (f, torque) = (&mut p.f, &mut p.torque);
+        let (pairs0, pairs1) = l.pairs.split_at(first);
+        let (rs0, rs1) = l.radsum.split_at(first);
+        let (st0, st1) = l.state.split_at_mut(first);
+        let (tc0, tc1) = l.touch.split_at_mut(first);
+        let (out0, out1) = l.out.split_at_mut(first);
+        rayon::join(
+            || {
+                f.iter_mut().for_each(|f| *f = ZERO);
+                torque.iter_mut().for_each(|t| *t = ZERO);
+                for ((((&pair, &radsum), st), tc), out) in
+                    pairs0.iter().zip(rs0).zip(st0).zip(tc0).zip(out0)
+                {
+                    if let Some(o) = pair_force(&view, table, pair, radsum, st, tc, update, dt) {
+                        let (i, j) = (pair.0 as usize, pair.1 as usize);
+                        add_assign(&mut f[i], o.force);
+                        add_assign(&mut torque[i], o.torque_i);
+                        sub_assign(&mut f[j], o.force);
+                        add_assign(&mut torque[j], o.torque_j);
+                        out.force = o.force;
+                    }
                 }
-            });
+            },
+            || {
+                pairs1
+                    .par_iter()
+                    .zip(rs1)
+                    .zip(st1)
+                    .zip(tc1)
+                    .zip(out1)
+                    .with_min_len(PAIR_CHUNK)
+                    .for_each(|((((&pair, &radsum), st), tc), out)| {
+                        if let Some(o) = pair_force(&view, table, pair, radsum, st, tc, update, dt)
+                        {
+                            *out = PairForce {
+                                force: o.force,
+                                torque_i: o.torque_i,
+                                torque_j: o.torque_j,
+                            };
+                        }
+                    });
+            },
+        );
 
-        // Per particle: its pairs in pair order, its walls in wall order, gravity last.
+        // Per particle: the slots of its pairs past the sweep, in pair order, then its walls
+        // in wall order, gravity last.
         let walls = &self.walls;
         let wall_type = self.wall_type;
         let gravity = self.gravity;
@@ -417,6 +569,7 @@ impl Engine {
         let (x, radius, mass, typ) = (&p.x, &p.radius, &p.mass, &p.typ);
         let dtf = 0.5 * dt;
         let dtfrotate = dtf / integrate::INERTIA;
+        let first = first as u32;
         p.f.par_chunks_mut(MIN_LEN)
             .zip(p.torque.par_chunks_mut(MIN_LEN))
             .zip(p.v.par_chunks_mut(MIN_LEN))
@@ -428,9 +581,11 @@ impl Engine {
                 let w0 = wall_start[a];
                 for q in 0..f.len() {
                     let i = a + q;
-                    let mut fi = ZERO;
-                    let mut ti = ZERO;
-                    for &e in &inc[inc_start[i] as usize..inc_start[i + 1] as usize] {
+                    let mut fi = f[q];
+                    let mut ti = t[q];
+                    let mine = &inc[inc_start[i] as usize..inc_start[i + 1] as usize];
+                    let from = mine.partition_point(|&e| (e >> 1) < first);
+                    for &e in &mine[from..] {
                         let k = (e >> 1) as usize;
                         if touch[k] {
                             let o = &out[k];
@@ -594,21 +749,21 @@ impl Engine {
     }
 }
 
-/// The histories of `new` pairs (a sorted run of a sorted list) taken over from the sorted
-/// `old` list with its `old_shear`; pairs not in `old` start from zero.
-fn carry_over(old: &[(u32, u32)], old_shear: &[V3], new: &[(u32, u32)], out: &mut [V3]) {
+/// The histories (and touch flags) of `new` pairs, a sorted run of the new sorted list, taken
+/// over from the `old` lists; pairs not in them start from zero.
+fn carry_over(old: &Lists, new: &[(u32, u32)], st: &mut [PairState], touch: &mut [bool]) {
     let Some(first) = new.first() else {
         return;
     };
-    let mut k = old.partition_point(|q| q < first);
-    for (s, q) in out.iter_mut().zip(new) {
-        while k < old.len() && old[k] < *q {
+    let op = &old.pairs;
+    let mut k = op.partition_point(|q| q < first);
+    for ((s, t), q) in st.iter_mut().zip(touch).zip(new) {
+        while k < op.len() && op[k] < *q {
             k += 1;
         }
-        *s = if k < old.len() && old[k] == *q {
-            old_shear[k]
-        } else {
-            ZERO
-        };
+        if k < op.len() && op[k] == *q {
+            s.shear = old.state[k].shear;
+            *t = old.touch[k];
+        }
     }
 }
