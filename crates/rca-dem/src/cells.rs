@@ -14,57 +14,173 @@ use crate::vec3::V3;
 /// Particles per parallel task of the pair search.
 const CHUNK: usize = 512;
 
+/// The cell grid over a set of particles: cells at least `2 r_max + skin` wide, widened if
+/// needed so that there are at most ~8 cells per particle (a few far-flung particles must not
+/// make it huge). Cells are numbered x fastest, z slowest.
+struct Grid {
+    lo: V3,
+    cs: f64,
+    d: [usize; 3],
+}
+
+impl Grid {
+    fn new(x: &[V3], radius: &[f64], skin: f64) -> Self {
+        let n = x.len();
+        let rmax = radius.iter().copied().fold(0.0, f64::max);
+        let mut cs = 2.0 * rmax + skin;
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in x {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let dims = |cs: f64| -> [usize; 3] {
+            [0, 1, 2].map(|k| (((hi[k] - lo[k]) / cs).floor() as usize) + 1)
+        };
+        let mut d = dims(cs);
+        while (d[0] as f64) * (d[1] as f64) * (d[2] as f64) > 8.0 * n as f64 + 64.0 {
+            cs *= 1.5;
+            d = dims(cs);
+        }
+        Grid { lo, cs, d }
+    }
+
+    fn cell3(&self, p: &V3) -> [usize; 3] {
+        [0, 1, 2].map(|k| (((p[k] - self.lo[k]) / self.cs).floor() as usize).min(self.d[k] - 1))
+    }
+
+    fn lin(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.d[1] + c[1]) * self.d[0] + c[0]
+    }
+
+    fn ncell(&self) -> usize {
+        self.d[0] * self.d[1] * self.d[2]
+    }
+
+    /// Stable counting sort of the particles by cell: `(order, start)`, `order[k]` the index
+    /// of the k-th particle in cell order, `start[c]..start[c + 1]` the places of cell `c`.
+    fn sort(&self, x: &[V3]) -> (Vec<u32>, Vec<u32>) {
+        let cells: Vec<u32> = x
+            .par_iter()
+            .with_min_len(CHUNK)
+            .map(|p| self.lin(self.cell3(p)) as u32)
+            .collect();
+        let ncell = self.ncell();
+        let mut start = vec![0u32; ncell + 1];
+        for &c in &cells {
+            start[c as usize + 1] += 1;
+        }
+        for c in 0..ncell {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0u32; x.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            order[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+        (order, start)
+    }
+}
+
+/// The particles in cell order (z slowest, then y, then x; the given order within a cell):
+/// neighbours in space are then mostly neighbours in memory, and a contiguous range of the
+/// order is a slab in z.
+pub struct CellOrder {
+    /// `order[k]` is the index of the k-th particle in cell order.
+    pub order: Vec<u32>,
+    grid: Grid,
+    start: Vec<u32>,
+}
+
+/// Sorts the particles into cell order for a search within `ri + rj + skin`.
+pub fn cell_order(x: &[V3], radius: &[f64], skin: f64) -> CellOrder {
+    if x.is_empty() {
+        return CellOrder {
+            order: Vec::new(),
+            grid: Grid {
+                lo: [0.0; 3],
+                cs: 1.0,
+                d: [1; 3],
+            },
+            start: vec![0, 0],
+        };
+    }
+    let grid = Grid::new(x, radius, skin);
+    let (order, start) = grid.sort(x);
+    CellOrder { order, grid, start }
+}
+
+impl CellOrder {
+    /// [`build_pairs`] for the particles once permuted by `order` (`x`, `radius` in the new
+    /// order). Every partner `j > i` lies in i's cell after it or in one of the 13 cells that
+    /// follow it in the cell numbering; those come as five runs of memory in increasing order
+    /// (i's row of cells from i on; then the next row; then the three rows of the next layer),
+    /// so each row of pairs comes out sorted, with no sort and no `j > i` test.
+    pub fn pairs(&self, x: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
+        let n = x.len();
+        if n < 2 {
+            return Vec::new();
+        }
+        let (grid, start) = (&self.grid, &self.start);
+        let d = grid.d;
+        let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut out = Vec::new();
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let ci = grid.cell3(&x[i]);
+                    let xi = x[i];
+                    let x_lo = ci[0].saturating_sub(1);
+                    let x_hi = (ci[0] + 1).min(d[0] - 1);
+                    let mut scan = |a: usize, b: usize| {
+                        for j in a..b {
+                            let cut = radius[i] + radius[j] + skin;
+                            let dd = [xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]];
+                            if dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2] < cut * cut {
+                                out.push((i as u32, j as u32));
+                            }
+                        }
+                    };
+                    let row = |cy: usize, cz: usize| (cz * d[1] + cy) * d[0];
+                    let r0 = row(ci[1], ci[2]);
+                    scan(i + 1, start[r0 + x_hi + 1] as usize);
+                    if ci[1] + 1 < d[1] {
+                        let r = row(ci[1] + 1, ci[2]);
+                        scan(start[r + x_lo] as usize, start[r + x_hi + 1] as usize);
+                    }
+                    if ci[2] + 1 < d[2] {
+                        for cy in ci[1].saturating_sub(1)..=(ci[1] + 1).min(d[1] - 1) {
+                            let r = row(cy, ci[2] + 1);
+                            scan(start[r + x_lo] as usize, start[r + x_hi + 1] as usize);
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        let mut pairs = Vec::with_capacity(chunks.iter().map(Vec::len).sum());
+        for c in chunks {
+            pairs.extend(c);
+        }
+        pairs
+    }
+}
+
 /// Pairs `(i, j)`, `i < j`, within `ri + rj + skin`, sorted. `x` in m.
 pub fn build_pairs(x: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
     let n = x.len();
     if n < 2 {
         return Vec::new();
     }
-    let rmax = radius.iter().copied().fold(0.0, f64::max);
-    let mut cs = 2.0 * rmax + skin;
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in x {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    // Keep the grid at most ~8 cells per particle (a few far-flung particles must not make
-    // it huge): widen the cells if needed.
-    let dims = |cs: f64| -> [usize; 3] {
-        [0, 1, 2].map(|k| (((hi[k] - lo[k]) / cs).floor() as usize) + 1)
-    };
-    let mut d = dims(cs);
-    while (d[0] as f64) * (d[1] as f64) * (d[2] as f64) > 8.0 * n as f64 + 64.0 {
-        cs *= 1.5;
-        d = dims(cs);
-    }
-    let cell_of = |p: &V3| -> [usize; 3] {
-        [0, 1, 2].map(|k| (((p[k] - lo[k]) / cs).floor() as usize).min(d[k] - 1))
-    };
-    let ncell = d[0] * d[1] * d[2];
-    let lin = |c: [usize; 3]| (c[2] * d[1] + c[1]) * d[0] + c[0];
-    // Counting sort of particles by cell (stable: particle order within a cell), with the
-    // positions and radii copied in cell order so that a cell's candidates are contiguous.
-    let cells: Vec<u32> = x
-        .par_iter()
-        .with_min_len(CHUNK)
-        .map(|p| lin(cell_of(p)) as u32)
-        .collect();
-    let mut start = vec![0u32; ncell + 1];
-    for &c in &cells {
-        start[c as usize + 1] += 1;
-    }
-    for c in 0..ncell {
-        start[c + 1] += start[c];
-    }
-    let mut fill = start.clone();
-    let mut order = vec![0u32; n];
-    for (i, &c) in cells.iter().enumerate() {
-        order[fill[c as usize] as usize] = i as u32;
-        fill[c as usize] += 1;
-    }
+    let grid = Grid::new(x, radius, skin);
+    let d = grid.d;
+    let cell_of = |p: &V3| grid.cell3(p);
+    // Positions and radii copied in cell order, so that a cell's candidates are contiguous
+    // (already so when the particles are in cell order).
+    let (order, start) = grid.sort(x);
     let xs: Vec<V3> = order.iter().map(|&i| x[i as usize]).collect();
     let rs: Vec<f64> = order.iter().map(|&i| radius[i as usize]).collect();
     let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
@@ -109,29 +225,6 @@ pub fn build_pairs(x: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
     pairs
 }
 
-/// For each particle, the pairs it belongs to, in pair order: CSR `(start, entries)` where
-/// an entry is `2 · pair index + 1` if the particle is the pair's i, `2 · pair index` if j.
-pub fn incidence(n: usize, pairs: &[(u32, u32)]) -> (Vec<u32>, Vec<u32>) {
-    let mut start = vec![0u32; n + 1];
-    for &(i, j) in pairs {
-        start[i as usize + 1] += 1;
-        start[j as usize + 1] += 1;
-    }
-    for k in 0..n {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut entries = vec![0u32; start[n] as usize];
-    for (p, &(i, j)) in pairs.iter().enumerate() {
-        let p = p as u32;
-        entries[fill[i as usize] as usize] = 2 * p + 1;
-        fill[i as usize] += 1;
-        entries[fill[j as usize] as usize] = 2 * p;
-        fill[j as usize] += 1;
-    }
-    (start, entries)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,14 +254,21 @@ mod tests {
             }
             assert!(n < 100 || !want.is_empty());
             assert_eq!(got, want, "n = {n}");
-            let (s, e) = incidence(n, &got);
-            assert_eq!(e.len(), 2 * got.len());
-            for i in 0..n {
-                for &q in &e[s[i] as usize..s[i + 1] as usize] {
-                    let (a, b) = got[(q >> 1) as usize];
-                    assert_eq!(if q & 1 == 1 { a } else { b } as usize, i);
-                }
-            }
+            // The cell-order search on the permuted particles finds the same pairs.
+            let co = cell_order(&x, &r, skin);
+            let xs: Vec<V3> = co.order.iter().map(|&k| x[k as usize]).collect();
+            let rs: Vec<f64> = co.order.iter().map(|&k| r[k as usize]).collect();
+            let sorted = co.pairs(&xs, &rs, skin);
+            assert!(sorted.windows(2).all(|w| w[0] < w[1]), "rows sorted");
+            let mut back: Vec<(u32, u32)> = sorted
+                .iter()
+                .map(|&(a, b)| {
+                    let (a, b) = (co.order[a as usize], co.order[b as usize]);
+                    (a.min(b), a.max(b))
+                })
+                .collect();
+            back.sort_unstable();
+            assert_eq!(back, want, "cell order, n = {n}");
         }
     }
 }

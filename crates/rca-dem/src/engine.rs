@@ -1,23 +1,24 @@
 //! The DEM core: particles, the Verlet neighbour list with per-contact tangential history,
 //! walls with per-(particle, wall) history, gravity and the integrator.
 //!
+//! Memory order: at every neighbour build the particles are re-sorted into cell order (z
+//! slowest), so that neighbours in space are neighbours in memory; ids stay with their
+//! particles, and everything written out is in id order.
+//!
 //! Determinism: every particle sums its pair forces in pair order — the pairs are sorted by
-//! (i, j), so that is the order of the partner index — then its walls in wall order and
-//! gravity last; each pair's force is computed once, from the lower index's side. Any way of
-//! computing that keeps this order gives the same bits, and the step uses two:
-//!
-//! * the first block of the pair list (all of it on one thread) is swept serially and each
-//!   force is added straight into both particles' sums: a particle's contributions arrive in
-//!   pair order because the pairs are visited in order;
-//! * the rest of the list is computed in parallel into per-pair slots, and each particle then
-//!   adds the slots of its pairs past the first block, in pair order, to what the sweep gave.
-//!
-//! No atomics, no reduction whose order depends on scheduling: a step gives the same bits for
-//! any number of threads, and the same as summing every pair from slots.
+//! (i, j), so that is the order of the partner's index — then its walls in wall order and
+//! gravity last; a pair's force is always computed from its i's side (the other side's is
+//! bit for bit its negation). The particles are split into one block (a contiguous range,
+//! a slab in z) per thread; a block sweeps, in pair order, first the pairs that reach it from
+//! earlier blocks (adding only to its own particle), then its own rows (adding to both
+//! particles when both are its own). A pair across two blocks is so computed twice, from the
+//! same inputs (the history of the receiving side is a copy taken before the sweep), and the
+//! order per particle is the pair order whatever the blocks: the same bits for any number
+//! of threads, with no atomics and no reduction whose order depends on scheduling.
 
 use rayon::prelude::*;
 
-use crate::cells::{build_pairs, incidence};
+use crate::cells::cell_order;
 use crate::contact::{ContactIn, ContactOut, ContactTable, PairConst, hertz, hertz_with};
 use crate::integrate;
 use crate::vec3::{V3, ZERO, add_assign, dot, scale, sub, sub_assign};
@@ -28,7 +29,9 @@ const MIN_LEN: usize = 256;
 /// Pairs per parallel task.
 const PAIR_CHUNK: usize = 1024;
 
-/// Particle arrays (structure of arrays), in ascending id order.
+/// Particle arrays (structure of arrays), in the engine's memory order (cell order at the
+/// last neighbour build, particles added since then at the end); [`Engine::by_id`] gives the
+/// id order.
 #[derive(Clone, Debug, Default)]
 pub struct Particles {
     /// Atom ids (unique, never reused).
@@ -60,6 +63,26 @@ impl Particles {
     pub fn is_empty(&self) -> bool {
         self.id.is_empty()
     }
+
+    /// Reorders every array: the k-th particle becomes the `order[k]`-th of before.
+    fn permute(&mut self, order: &[u32]) {
+        fn by<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order
+                .par_iter()
+                .with_min_len(4 * MIN_LEN)
+                .map(|&k| v[k as usize])
+                .collect();
+        }
+        by(&mut self.id, order);
+        by(&mut self.typ, order);
+        by(&mut self.x, order);
+        by(&mut self.v, order);
+        by(&mut self.omega, order);
+        by(&mut self.f, order);
+        by(&mut self.torque, order);
+        by(&mut self.radius, order);
+        by(&mut self.mass, order);
+    }
 }
 
 /// A touching pair for the contact dump.
@@ -86,17 +109,6 @@ pub struct WallRow {
     pub force: V3,
 }
 
-/// The force of one touching pair, kept for the per-particle sums and the contact dump.
-#[derive(Clone, Copy, Debug, Default)]
-struct PairForce {
-    /// On i, N (on j the opposite).
-    force: V3,
-    /// On i, N m (only for pairs summed from slots).
-    torque_i: V3,
-    /// On j, N m (only for pairs summed from slots).
-    torque_j: V3,
-}
-
 /// A pair's history and constants.
 #[derive(Clone, Copy, Debug, Default)]
 struct PairState {
@@ -119,6 +131,14 @@ struct WallSlot {
     out: Option<(WallHit, V3)>,
 }
 
+/// A pair that reaches a block from an earlier one, with a copy of its state.
+#[derive(Clone, Copy, Debug)]
+struct Cross {
+    pair: (u32, u32),
+    radsum: f64,
+    state: PairState,
+}
+
 /// Verlet lists: particle pairs (sorted by (i, j), i < j) and, per particle, the walls within
 /// reach, both valid until some particle has moved half the skin from `x_build`; indices are
 /// those of the current particle arrays (removals compact them, see [`Engine::remove`]).
@@ -130,21 +150,80 @@ struct Lists {
     state: Vec<PairState>,
     /// Whether the pair touched in the last force computation (if not, its history is 0).
     touch: Vec<bool>,
-    out: Vec<PairForce>,
-    /// CSR of the pairs of each particle, in pair order: `2 · pair + (particle is i)`.
-    inc_start: Vec<u32>,
-    inc: Vec<u32>,
+    /// Force on i of the last force computation (touching pairs), N.
+    force: Vec<V3>,
+    /// CSR of the pair rows: the pairs `(i, ·)` are `row_start[i]..row_start[i + 1]`.
+    row_start: Vec<u32>,
     /// CSR of the wall slots of each particle, in wall order.
     wall_start: Vec<u32>,
     walls: Vec<WallSlot>,
     /// Positions at the build, m.
     x_build: Vec<V3>,
+    /// Particle ranges of the thread blocks (`blocks[b]..blocks[b + 1]`).
+    blocks: Vec<usize>,
+    /// Per block, the pairs from earlier blocks into it, in pair order.
+    cross: Vec<Vec<u32>>,
 }
 
 impl Lists {
     /// Particles the lists cover (those of the last build still present).
     fn len(&self) -> usize {
         self.x_build.len()
+    }
+
+    /// Row starts from the sorted pair list.
+    fn index_rows(&mut self) {
+        let n = self.len();
+        let mut start = vec![0u32; n + 1];
+        for &(i, _) in &self.pairs {
+            start[i as usize + 1] += 1;
+        }
+        for k in 0..n {
+            start[k + 1] += start[k];
+        }
+        self.row_start = start;
+    }
+
+    /// Blocks of about equal work, one per thread, and the pairs across them. The work of a
+    /// row is estimated from its pairs and how many of them touched at the last force
+    /// computation (a touching pair costs about ten times a separated one): a pouring bed is
+    /// dense below and sparse above, so equal pair counts would not balance.
+    fn split(&mut self, threads: usize) {
+        let n = self.len();
+        let t = threads.clamp(1, n.max(1));
+        let mut blocks = vec![0usize; t + 1];
+        if t > 1 {
+            let mut work = Vec::with_capacity(n + 1);
+            work.push(0u64);
+            let mut acc = 0u64;
+            for i in 0..n {
+                let row = self.row_start[i] as usize..self.row_start[i + 1] as usize;
+                let touching = self.touch[row.clone()].iter().filter(|&&x| x).count();
+                acc += 4 + row.len() as u64 + 9 * touching as u64;
+                work.push(acc);
+            }
+            for b in 1..t {
+                let want = acc * b as u64 / t as u64;
+                blocks[b] = work.partition_point(|&w| w < want).min(n);
+                blocks[b] = blocks[b].max(blocks[b - 1]);
+            }
+        }
+        blocks[t] = n;
+        let mut cross = vec![Vec::new(); t];
+        if t > 1 {
+            let mut owner = vec![0u8; n];
+            for b in 0..t {
+                owner[blocks[b]..blocks[b + 1]].fill(b as u8);
+            }
+            for (k, &(i, j)) in self.pairs.iter().enumerate() {
+                let (bi, bj) = (owner[i as usize], owner[j as usize]);
+                if bi != bj {
+                    cross[bj as usize].push(k as u32);
+                }
+            }
+        }
+        self.blocks = blocks;
+        self.cross = cross;
     }
 }
 
@@ -276,7 +355,6 @@ impl Engine {
     /// Adds a particle (id larger than every existing id; forces zero until the next force
     /// computation). Lengths m, velocities m/s, mass kg.
     pub fn add(&mut self, id: u32, typ: u32, x: V3, v: V3, radius: f64, mass: f64) {
-        debug_assert!(self.p.id.last().is_none_or(|&l| l < id));
         let p = &mut self.p;
         p.id.push(id);
         p.typ.push(typ);
@@ -288,6 +366,18 @@ impl Engine {
         p.radius.push(radius);
         p.mass.push(mass);
         self.dirty = true;
+    }
+
+    /// Particle indices in ascending id order.
+    pub fn by_id(&self) -> Vec<usize> {
+        let mut k: Vec<usize> = (0..self.p.len()).collect();
+        k.sort_unstable_by_key(|&i| self.p.id[i]);
+        k
+    }
+
+    /// Index of the particle with `id`, if present.
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.p.id.iter().position(|&q| q == id)
     }
 
     /// Removes the particles with `kill[i]`, keeping the order of the rest (and their
@@ -338,7 +428,7 @@ impl Engine {
                 l.radsum[k] = l.radsum[q];
                 l.state[k] = l.state[q];
                 l.touch[k] = l.touch[q];
-                l.out[k] = l.out[q];
+                l.force[k] = l.force[q];
                 k += 1;
             }
         }
@@ -346,7 +436,7 @@ impl Engine {
         l.radsum.truncate(k);
         l.state.truncate(k);
         l.touch.truncate(k);
-        l.out.truncate(k);
+        l.force.truncate(k);
         let mut start = Vec::with_capacity(w as usize + 1);
         start.push(0u32);
         let mut s = 0;
@@ -361,15 +451,18 @@ impl Engine {
         l.walls.truncate(s);
         l.wall_start = start;
         keep(&mut l.x_build, &kill[..nl]);
-        let (s, e) = incidence(l.len(), &l.pairs);
-        l.inc_start = s;
-        l.inc = e;
+        l.index_rows();
+        l.split(rayon::current_num_threads());
     }
 
     fn rebuild(&mut self) {
-        let p = &self.p;
         let old = std::mem::take(&mut self.lists);
-        let pairs = build_pairs(&p.x, &p.radius, self.skin);
+        // Cell order; `order[k]` is the old index of the new k-th particle.
+        let cells = cell_order(&self.p.x, &self.p.radius, self.skin);
+        self.p.permute(&cells.order);
+        let order = &cells.order;
+        let p = &self.p;
+        let pairs = cells.pairs(&p.x, &p.radius, self.skin);
         let np = pairs.len();
         let mut radsum = vec![0.0; np];
         let mut state = vec![PairState::default(); np];
@@ -381,8 +474,7 @@ impl Engine {
             .zip(touch.par_chunks_mut(PAIR_CHUNK))
             .zip(pairs.par_chunks(PAIR_CHUNK))
             .for_each(|(((rs, st), tc), new)| {
-                carry_over(&old, new, st, tc);
-                for ((&(i, j), r), s) in new.iter().zip(rs).zip(st) {
+                for (((&(i, j), r), s), t) in new.iter().zip(rs).zip(st).zip(tc) {
                     let (i, j) = (i as usize, j as usize);
                     let c = ContactIn {
                         delta: ZERO,
@@ -403,9 +495,12 @@ impl Engine {
                     s.reff = pc.reff;
                     s.meff = pc.meff;
                     s.coef = pc.coef;
+                    if let Some((shear, was)) = carry_over(&old, order[i], order[j]) {
+                        s.shear = shear;
+                        *t = was;
+                    }
                 }
             });
-        let (inc_start, inc) = incidence(p.len(), &pairs);
 
         // Walls within reach: the distance to a wall changes by at most the displacement
         // (every shape's distance is 1-Lipschitz), and a particle moves at most half the skin
@@ -419,8 +514,9 @@ impl Engine {
                 || (Vec::new(), Vec::new()),
                 |(mut counts, mut slots): (Vec<u32>, Vec<WallSlot>), i| {
                     let before = slots.len();
-                    let prev: &[WallSlot] = if i < old.len() {
-                        &old.walls[old.wall_start[i] as usize..old.wall_start[i + 1] as usize]
+                    let o = order[i] as usize;
+                    let prev: &[WallSlot] = if o < old.len() {
+                        &old.walls[old.wall_start[o] as usize..old.wall_start[o + 1] as usize]
                     } else {
                         &[]
                     };
@@ -452,21 +548,24 @@ impl Engine {
             }
             wslots.extend(slots);
         }
-        let mut out = old.out;
-        out.clear();
-        out.resize(np, PairForce::default());
+        let mut force = old.force;
+        force.clear();
+        force.resize(np, ZERO);
         self.lists = Lists {
             pairs,
             radsum,
             state,
             touch,
-            out,
-            inc_start,
-            inc,
+            force,
+            row_start: Vec::new(),
             wall_start,
             walls: wslots,
             x_build: p.x.clone(),
+            blocks: Vec::new(),
+            cross: Vec::new(),
         };
+        self.lists.index_rows();
+        self.lists.split(rayon::current_num_threads());
         self.dirty = false;
         self.moved = false;
         self.n_builds += 1;
@@ -484,18 +583,13 @@ impl Engine {
         if self.dirty || self.moved || self.lists.len() != self.p.len() {
             self.rebuild();
         }
+        if self.lists.blocks.len() != rayon::current_num_threads().clamp(1, self.p.len().max(1)) + 1
+        {
+            self.lists.split(rayon::current_num_threads());
+        }
         let dt = self.dt;
         let table = &self.table;
         let l = &mut self.lists;
-        let np = l.pairs.len();
-        // The serial sweep's share: everything on one thread; on more, a little less than one
-        // thread's part, since the slots of the rest are summed afterwards.
-        let threads = rayon::current_num_threads();
-        let first = if threads <= 1 {
-            np
-        } else {
-            np * 9 / (10 * threads)
-        };
         let p = &mut self.p;
         let view = View {
             x: &p.x,
@@ -505,56 +599,115 @@ impl Engine {
             mass: &p.mass,
             typ: &p.typ,
         };
-        let (f, torque) = (&mut p.f, &mut p.torque);
-        let (pairs0, pairs1) = l.pairs.split_at(first);
-        let (rs0, rs1) = l.radsum.split_at(first);
-        let (st0, st1) = l.state.split_at_mut(first);
-        let (tc0, tc1) = l.touch.split_at_mut(first);
-        let (out0, out1) = l.out.split_at_mut(first);
-        rayon::join(
-            || {
-                f.iter_mut().for_each(|f| *f = ZERO);
-                torque.iter_mut().for_each(|t| *t = ZERO);
-                for ((((&pair, &radsum), st), tc), out) in
-                    pairs0.iter().zip(rs0).zip(st0).zip(tc0).zip(out0)
+        // One task per block: its particles' forces and torques, its rows' pair data, and
+        // copies of the pairs reaching it from earlier blocks.
+        struct Task<'a> {
+            lo: usize,
+            hi: usize,
+            f: &'a mut [V3],
+            t: &'a mut [V3],
+            pairs: &'a [(u32, u32)],
+            radsum: &'a [f64],
+            state: &'a mut [PairState],
+            touch: &'a mut [bool],
+            force: &'a mut [V3],
+            cross: Vec<Cross>,
+        }
+        let nb = l.blocks.len() - 1;
+        let mut crosses: Vec<Vec<Cross>> = l
+            .cross
+            .iter()
+            .map(|ks| {
+                ks.iter()
+                    .map(|&k| Cross {
+                        pair: l.pairs[k as usize],
+                        radsum: l.radsum[k as usize],
+                        state: l.state[k as usize],
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut tasks = Vec::with_capacity(nb);
+        {
+            let (mut f, mut t) = (p.f.as_mut_slice(), p.torque.as_mut_slice());
+            let (mut pairs, mut radsum) = (l.pairs.as_slice(), l.radsum.as_slice());
+            let (mut state, mut touch, mut force) = (
+                l.state.as_mut_slice(),
+                l.touch.as_mut_slice(),
+                l.force.as_mut_slice(),
+            );
+            for b in 0..nb {
+                let (lo, hi) = (l.blocks[b], l.blocks[b + 1]);
+                let (p0, p1) = (l.row_start[lo] as usize, l.row_start[hi] as usize);
+                let cross = std::mem::take(&mut crosses[b]);
+                let (fh, ft) = f.split_at_mut(hi - lo);
+                let (th, tt) = t.split_at_mut(hi - lo);
+                let (ph, pt) = pairs.split_at(p1 - p0);
+                let (rh, rt) = radsum.split_at(p1 - p0);
+                let (sh, st) = state.split_at_mut(p1 - p0);
+                let (ch, ct) = touch.split_at_mut(p1 - p0);
+                let (oh, ot) = force.split_at_mut(p1 - p0);
+                tasks.push(Task {
+                    lo,
+                    hi,
+                    f: fh,
+                    t: th,
+                    pairs: ph,
+                    radsum: rh,
+                    state: sh,
+                    touch: ch,
+                    force: oh,
+                    cross,
+                });
+                (f, t, pairs, radsum, state, touch, force) = (ft, tt, pt, rt, st, ct, ot);
+            }
+        }
+        tasks.into_par_iter().for_each(|task| {
+            let Task {
+                lo,
+                hi,
+                f,
+                t,
+                pairs,
+                radsum,
+                state,
+                touch,
+                force,
+                mut cross,
+            } = task;
+            f.fill(ZERO);
+            t.fill(ZERO);
+            // Pairs from earlier blocks: only j is ours; the history is a copy.
+            for c in &mut cross {
+                let mut was = true;
+                if let Some(o) =
+                    pair_force(&view, table, c.pair, c.radsum, &mut c.state, &mut was, update, dt)
                 {
-                    if let Some(o) = pair_force(&view, table, pair, radsum, st, tc, update, dt) {
-                        let (i, j) = (pair.0 as usize, pair.1 as usize);
-                        add_assign(&mut f[i], o.force);
-                        add_assign(&mut torque[i], o.torque_i);
-                        sub_assign(&mut f[j], o.force);
-                        add_assign(&mut torque[j], o.torque_j);
-                        out.force = o.force;
-                    }
+                    let j = c.pair.1 as usize - lo;
+                    sub_assign(&mut f[j], o.force);
+                    add_assign(&mut t[j], o.torque_j);
                 }
-            },
-            || {
-                pairs1
-                    .par_iter()
-                    .zip(rs1)
-                    .zip(st1)
-                    .zip(tc1)
-                    .zip(out1)
-                    .with_min_len(PAIR_CHUNK)
-                    .for_each(|((((&pair, &radsum), st), tc), out)| {
-                        if let Some(o) = pair_force(&view, table, pair, radsum, st, tc, update, dt)
-                        {
-                            *out = PairForce {
-                                force: o.force,
-                                torque_i: o.torque_i,
-                                torque_j: o.torque_j,
-                            };
-                        }
-                    });
-            },
-        );
+            }
+            for ((((&pair, &rs), st), tc), out) in
+                pairs.iter().zip(radsum).zip(state).zip(touch).zip(force)
+            {
+                if let Some(o) = pair_force(&view, table, pair, rs, st, tc, update, dt) {
+                    let (i, j) = (pair.0 as usize, pair.1 as usize);
+                    add_assign(&mut f[i - lo], o.force);
+                    add_assign(&mut t[i - lo], o.torque_i);
+                    if j < hi {
+                        sub_assign(&mut f[j - lo], o.force);
+                        add_assign(&mut t[j - lo], o.torque_j);
+                    }
+                    *out = o.force;
+                }
+            }
+        });
 
-        // Per particle: the slots of its pairs past the sweep, in pair order, then its walls
-        // in wall order, gravity last.
+        // Per particle: its walls in wall order, gravity last, then the half-kick.
         let walls = &self.walls;
         let wall_type = self.wall_type;
         let gravity = self.gravity;
-        let (touch, out, inc_start, inc) = (&l.touch, &l.out, &l.inc_start, &l.inc);
         let wall_start = &l.wall_start;
         let n = self.p.len();
         let mut wall_chunks = Vec::with_capacity(n.div_ceil(MIN_LEN));
@@ -569,7 +722,6 @@ impl Engine {
         let (x, radius, mass, typ) = (&p.x, &p.radius, &p.mass, &p.typ);
         let dtf = 0.5 * dt;
         let dtfrotate = dtf / integrate::INERTIA;
-        let first = first as u32;
         p.f.par_chunks_mut(MIN_LEN)
             .zip(p.torque.par_chunks_mut(MIN_LEN))
             .zip(p.v.par_chunks_mut(MIN_LEN))
@@ -583,21 +735,6 @@ impl Engine {
                     let i = a + q;
                     let mut fi = f[q];
                     let mut ti = t[q];
-                    let mine = &inc[inc_start[i] as usize..inc_start[i + 1] as usize];
-                    let from = mine.partition_point(|&e| (e >> 1) < first);
-                    for &e in &mine[from..] {
-                        let k = (e >> 1) as usize;
-                        if touch[k] {
-                            let o = &out[k];
-                            if e & 1 == 1 {
-                                add_assign(&mut fi, o.force);
-                                add_assign(&mut ti, o.torque_i);
-                            } else {
-                                sub_assign(&mut fi, o.force);
-                                add_assign(&mut ti, o.torque_j);
-                            }
-                        }
-                    }
                     let ws = &mut wslots
                         [(wall_start[i] - w0) as usize..(wall_start[i + 1] - w0) as usize];
                     for slot in ws {
@@ -703,23 +840,35 @@ impl Engine {
         })
     }
 
-    /// Touching pairs of the last force computation, in pair order.
+    /// Touching pairs of the last force computation, each from its lower id's side (`i`),
+    /// sorted by (id of i, id of j).
     pub fn pair_rows(&self) -> Vec<PairRow> {
         let l = &self.lists;
-        (0..l.pairs.len())
+        let id = &self.p.id;
+        let mut rows: Vec<PairRow> = (0..l.pairs.len())
             .filter(|&k| l.touch[k])
-            .map(|k| PairRow {
-                i: l.pairs[k].0 as usize,
-                j: l.pairs[k].1 as usize,
-                force: l.out[k].force,
+            .map(|k| {
+                let (i, j) = (l.pairs[k].0 as usize, l.pairs[k].1 as usize);
+                let f = l.force[k];
+                if id[i] < id[j] {
+                    PairRow { i, j, force: f }
+                } else {
+                    PairRow {
+                        i: j,
+                        j: i,
+                        force: [-f[0], -f[1], -f[2]],
+                    }
+                }
             })
-            .collect()
+            .collect();
+        rows.sort_unstable_by_key(|r| (id[r.i], id[r.j]));
+        rows
     }
 
-    /// Wall contacts of the last force computation, by particle then wall.
+    /// Wall contacts of the last force computation, by particle id, then wall.
     pub fn wall_rows(&self) -> Vec<WallRow> {
         let l = &self.lists;
-        (0..l.len())
+        let mut rows: Vec<WallRow> = (0..l.len())
             .flat_map(|i| {
                 l.walls[l.wall_start[i] as usize..l.wall_start[i + 1] as usize]
                     .iter()
@@ -732,7 +881,9 @@ impl Engine {
                         })
                     })
             })
-            .collect()
+            .collect();
+        rows.sort_unstable_by_key(|r| (self.p.id[r.i], r.wall));
+        rows
     }
 
     /// Tangential history of the wall contact of particle `i` with wall `w`, m (zero when the
@@ -749,21 +900,15 @@ impl Engine {
     }
 }
 
-/// The histories (and touch flags) of `new` pairs, a sorted run of the new sorted list, taken
-/// over from the `old` lists; pairs not in them start from zero.
-fn carry_over(old: &Lists, new: &[(u32, u32)], st: &mut [PairState], touch: &mut [bool]) {
-    let Some(first) = new.first() else {
-        return;
-    };
-    let op = &old.pairs;
-    let mut k = op.partition_point(|q| q < first);
-    for ((s, t), q) in st.iter_mut().zip(touch).zip(new) {
-        while k < op.len() && op[k] < *q {
-            k += 1;
-        }
-        if k < op.len() && op[k] == *q {
-            s.shear = old.state[k].shear;
-            *t = old.touch[k];
-        }
+/// The history (as seen from `a`'s side) and touch flag of the pair of old particles `a` and
+/// `b`, if the old lists have it.
+fn carry_over(old: &Lists, a: u32, b: u32) -> Option<(V3, bool)> {
+    let (lo, hi) = (a.min(b), a.max(b));
+    if hi as usize >= old.len() {
+        return None;
     }
+    let row = old.row_start[lo as usize] as usize..old.row_start[lo as usize + 1] as usize;
+    let k = row.start + old.pairs[row].iter().position(|q| q.1 == hi)?;
+    let s = old.state[k].shear;
+    Some((if a == lo { s } else { [-s[0], -s[1], -s[2]] }, old.touch[k]))
 }

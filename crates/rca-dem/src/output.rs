@@ -76,7 +76,7 @@ pub fn write_frame(dir: &Path, e: &Engine, lo: V3, hi: V3) -> Result<(), DemErro
     let mut s = String::with_capacity(200 * p.len() + 400);
     header(&mut s, step, p.len(), "ATOMS", lo, hi);
     s.push_str("ITEM: ATOMS id type x y z radius vx vy vz mass \n");
-    for i in 0..p.len() {
+    for i in e.by_id() {
         let _ = writeln!(
             s,
             "{} {} {} {} {} {} {} {} {} {} ",
