@@ -163,6 +163,9 @@ struct Lists {
     blocks: Vec<usize>,
     /// Per block, the pairs from earlier blocks into it, in pair order.
     cross: Vec<Vec<u32>>,
+    /// Scratch for the velocities and spins after the half-kick.
+    v_next: Vec<V3>,
+    omega_next: Vec<V3>,
 }
 
 impl Lists {
@@ -185,9 +188,9 @@ impl Lists {
     }
 
     /// Blocks of about equal work, one per thread, and the pairs across them. The work of a
-    /// row is estimated from its pairs and how many of them touched at the last force
-    /// computation (a touching pair costs about ten times a separated one): a pouring bed is
-    /// dense below and sparse above, so equal pair counts would not balance.
+    /// row is estimated from its pairs, how many of them touched at the last force
+    /// computation (a touching pair costs about ten times a separated one) and its walls: a
+    /// pouring bed is dense below and sparse above, so equal pair counts would not balance.
     fn split(&mut self, threads: usize) {
         let n = self.len();
         let t = threads.clamp(1, n.max(1));
@@ -199,7 +202,8 @@ impl Lists {
             for i in 0..n {
                 let row = self.row_start[i] as usize..self.row_start[i + 1] as usize;
                 let touching = self.touch[row.clone()].iter().filter(|&&x| x).count();
-                acc += 4 + row.len() as u64 + 9 * touching as u64;
+                let walls = (self.wall_start[i + 1] - self.wall_start[i]) as u64;
+                acc += 4 + row.len() as u64 + 9 * touching as u64 + 6 * walls;
                 work.push(acc);
             }
             for b in 1..t {
@@ -314,7 +318,14 @@ fn pair_force(
                 coef: st.coef,
             };
             *touch = true;
-            Some(hertz_with::<false>(table, &c, &pc, &mut st.shear, update, dt))
+            Some(hertz_with::<false>(
+                table,
+                &c,
+                &pc,
+                &mut st.shear,
+                update,
+                dt,
+            ))
         }
         None => {
             if *touch {
@@ -563,6 +574,8 @@ impl Engine {
             x_build: p.x.clone(),
             blocks: Vec::new(),
             cross: Vec::new(),
+            v_next: old.v_next,
+            omega_next: old.omega_next,
         };
         self.lists.index_rows();
         self.lists.split(rayon::current_num_threads());
@@ -612,6 +625,12 @@ impl Engine {
             touch: &'a mut [bool],
             force: &'a mut [V3],
             cross: Vec<Cross>,
+            /// Wall slots of the block's particles (from `w0`).
+            wslots: &'a mut [WallSlot],
+            w0: u32,
+            /// Velocities and spins after the half-kick, m/s and rad/s.
+            v_next: &'a mut [V3],
+            omega_next: &'a mut [V3],
         }
         let nb = l.blocks.len() - 1;
         let mut crosses: Vec<Vec<Cross>> = l
@@ -628,6 +647,9 @@ impl Engine {
             })
             .collect();
         let mut tasks = Vec::with_capacity(nb);
+        let n = p.len();
+        l.v_next.resize(n, ZERO);
+        l.omega_next.resize(n, ZERO);
         {
             let (mut f, mut t) = (p.f.as_mut_slice(), p.torque.as_mut_slice());
             let (mut pairs, mut radsum) = (l.pairs.as_slice(), l.radsum.as_slice());
@@ -636,9 +658,12 @@ impl Engine {
                 l.touch.as_mut_slice(),
                 l.force.as_mut_slice(),
             );
+            let mut wslots = l.walls.as_mut_slice();
+            let (mut vn, mut wn) = (l.v_next.as_mut_slice(), l.omega_next.as_mut_slice());
             for b in 0..nb {
                 let (lo, hi) = (l.blocks[b], l.blocks[b + 1]);
                 let (p0, p1) = (l.row_start[lo] as usize, l.row_start[hi] as usize);
+                let (w0, w1) = (l.wall_start[lo], l.wall_start[hi]);
                 let cross = std::mem::take(&mut crosses[b]);
                 let (fh, ft) = f.split_at_mut(hi - lo);
                 let (th, tt) = t.split_at_mut(hi - lo);
@@ -647,6 +672,9 @@ impl Engine {
                 let (sh, st) = state.split_at_mut(p1 - p0);
                 let (ch, ct) = touch.split_at_mut(p1 - p0);
                 let (oh, ot) = force.split_at_mut(p1 - p0);
+                let (wh, wt) = wslots.split_at_mut((w1 - w0) as usize);
+                let (vh, vt) = vn.split_at_mut(hi - lo);
+                let (mh, mt) = wn.split_at_mut(hi - lo);
                 tasks.push(Task {
                     lo,
                     hi,
@@ -658,10 +686,22 @@ impl Engine {
                     touch: ch,
                     force: oh,
                     cross,
+                    wslots: wh,
+                    w0,
+                    v_next: vh,
+                    omega_next: mh,
                 });
                 (f, t, pairs, radsum, state, touch, force) = (ft, tt, pt, rt, st, ct, ot);
+                (wslots, vn, wn) = (wt, vt, mt);
             }
         }
+        let walls = &self.walls;
+        let wall_type = self.wall_type;
+        let gravity = self.gravity;
+        let wall_start = &l.wall_start;
+        let dtf = 0.5 * dt;
+        let dtfrotate = dtf / integrate::INERTIA;
+        let (x, radius, mass, typ) = (&p.x, &p.radius, &p.mass, &p.typ);
         tasks.into_par_iter().for_each(|task| {
             let Task {
                 lo,
@@ -674,15 +714,26 @@ impl Engine {
                 touch,
                 force,
                 mut cross,
+                wslots,
+                w0,
+                v_next,
+                omega_next,
             } = task;
             f.fill(ZERO);
             t.fill(ZERO);
             // Pairs from earlier blocks: only j is ours; the history is a copy.
             for c in &mut cross {
                 let mut was = true;
-                if let Some(o) =
-                    pair_force(&view, table, c.pair, c.radsum, &mut c.state, &mut was, update, dt)
-                {
+                if let Some(o) = pair_force(
+                    &view,
+                    table,
+                    c.pair,
+                    c.radsum,
+                    &mut c.state,
+                    &mut was,
+                    update,
+                    dt,
+                ) {
                     let j = c.pair.1 as usize - lo;
                     sub_assign(&mut f[j], o.force);
                     add_assign(&mut t[j], o.torque_j);
@@ -702,84 +753,61 @@ impl Engine {
                     *out = o.force;
                 }
             }
-        });
-
-        // Per particle: its walls in wall order, gravity last, then the half-kick.
-        let walls = &self.walls;
-        let wall_type = self.wall_type;
-        let gravity = self.gravity;
-        let wall_start = &l.wall_start;
-        let n = self.p.len();
-        let mut wall_chunks = Vec::with_capacity(n.div_ceil(MIN_LEN));
-        let mut rest = l.walls.as_mut_slice();
-        for a in (0..n).step_by(MIN_LEN) {
-            let b = (a + MIN_LEN).min(n);
-            let (head, tail) = rest.split_at_mut((wall_start[b] - wall_start[a]) as usize);
-            wall_chunks.push(head);
-            rest = tail;
-        }
-        let p = &mut self.p;
-        let (x, radius, mass, typ) = (&p.x, &p.radius, &p.mass, &p.typ);
-        let dtf = 0.5 * dt;
-        let dtfrotate = dtf / integrate::INERTIA;
-        p.f.par_chunks_mut(MIN_LEN)
-            .zip(p.torque.par_chunks_mut(MIN_LEN))
-            .zip(p.v.par_chunks_mut(MIN_LEN))
-            .zip(p.omega.par_chunks_mut(MIN_LEN))
-            .zip(wall_chunks.into_par_iter())
-            .enumerate()
-            .for_each(|(c, ((((f, t), v), omega), wslots))| {
-                let a = c * MIN_LEN;
-                let w0 = wall_start[a];
-                for q in 0..f.len() {
-                    let i = a + q;
-                    let mut fi = f[q];
-                    let mut ti = t[q];
-                    let ws = &mut wslots
-                        [(wall_start[i] - w0) as usize..(wall_start[i + 1] - w0) as usize];
-                    for slot in ws {
-                        match walls[slot.wall as usize].hit(x[i], radius[i]) {
-                            Some(hit) => {
-                                let c = ContactIn {
-                                    delta: hit.delta,
-                                    r: hit.r,
-                                    radi: radius[i],
-                                    radj: 0.0,
-                                    mi: mass[i],
-                                    mj: 0.0,
-                                    vrel: v[q],
-                                    omega_i: omega[q],
-                                    omega_j: ZERO,
-                                    itype: typ[i],
-                                    jtype: wall_type,
-                                    is_wall: true,
-                                };
-                                let o = hertz::<true>(table, &c, &mut slot.shear, update, dt);
-                                add_assign(&mut fi, o.force);
-                                add_assign(&mut ti, o.torque_i);
-                                slot.out = Some((hit, o.force));
-                            }
-                            None => {
-                                slot.shear = ZERO;
-                                slot.out = None;
-                            }
+            // The block's particles are complete: walls in wall order, gravity last, then the
+            // half-kick (into `v_next`: other blocks may still read the velocities).
+            for q in 0..hi - lo {
+                let i = lo + q;
+                let mut fi = f[q];
+                let mut ti = t[q];
+                let ws =
+                    &mut wslots[(wall_start[i] - w0) as usize..(wall_start[i + 1] - w0) as usize];
+                for slot in ws {
+                    match walls[slot.wall as usize].hit(x[i], radius[i]) {
+                        Some(hit) => {
+                            let c = ContactIn {
+                                delta: hit.delta,
+                                r: hit.r,
+                                radi: radius[i],
+                                radj: 0.0,
+                                mi: mass[i],
+                                mj: 0.0,
+                                vrel: view.v[i],
+                                omega_i: view.omega[i],
+                                omega_j: ZERO,
+                                itype: typ[i],
+                                jtype: wall_type,
+                                is_wall: true,
+                            };
+                            let o = hertz::<true>(table, &c, &mut slot.shear, update, dt);
+                            add_assign(&mut fi, o.force);
+                            add_assign(&mut ti, o.torque_i);
+                            slot.out = Some((hit, o.force));
                         }
-                    }
-                    add_assign(&mut fi, scale(gravity, mass[i]));
-                    f[q] = fi;
-                    t[q] = ti;
-                    if integrate {
-                        let dtfm = dtf / mass[i];
-                        for k in 0..3 {
-                            v[q][k] += dtfm * fi[k];
-                        }
-                        let dtirotate = dtfrotate / (radius[i] * radius[i] * mass[i]);
-                        for k in 0..3 {
-                            omega[q][k] += dtirotate * ti[k];
+                        None => {
+                            slot.shear = ZERO;
+                            slot.out = None;
                         }
                     }
                 }
-            });
+                add_assign(&mut fi, scale(gravity, mass[i]));
+                f[q] = fi;
+                t[q] = ti;
+                if integrate {
+                    let dtfm = dtf / mass[i];
+                    let dtirotate = dtfrotate / (radius[i] * radius[i] * mass[i]);
+                    let (v, w) = (view.v[i], view.omega[i]);
+                    for k in 0..3 {
+                        v_next[q][k] = v[k] + dtfm * fi[k];
+                        omega_next[q][k] = w[k] + dtirotate * ti[k];
+                    }
+                }
+            }
+        });
+
+        if integrate {
+            std::mem::swap(&mut p.v, &mut l.v_next);
+            std::mem::swap(&mut p.omega, &mut l.omega_next);
+        }
     }
 
     /// Set-up force computation before the first step of a run (no history update). The
@@ -910,5 +938,8 @@ fn carry_over(old: &Lists, a: u32, b: u32) -> Option<(V3, bool)> {
     let row = old.row_start[lo as usize] as usize..old.row_start[lo as usize + 1] as usize;
     let k = row.start + old.pairs[row].iter().position(|q| q.1 == hi)?;
     let s = old.state[k].shear;
-    Some((if a == lo { s } else { [-s[0], -s[1], -s[2]] }, old.touch[k]))
+    Some((
+        if a == lo { s } else { [-s[0], -s[1], -s[2]] },
+        old.touch[k],
+    ))
 }
