@@ -163,9 +163,10 @@ struct Lists {
     blocks: Vec<usize>,
     /// Per block, the pairs from earlier blocks into it, in pair order.
     cross: Vec<Vec<u32>>,
-    /// Scratch for the velocities and spins after the half-kick.
+    /// Scratch for the velocities, spins and positions after the kicks.
     v_next: Vec<V3>,
     omega_next: Vec<V3>,
+    x_next: Vec<V3>,
 }
 
 impl Lists {
@@ -256,6 +257,19 @@ pub struct Engine {
     dirty: bool,
     /// Some particle moved more than half the skin since the last build (set by the drift).
     moved: bool,
+    /// The next step's first half was done with this one's forces.
+    drifted: bool,
+}
+
+/// What follows the force computation, per particle.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kick {
+    /// Nothing (set-up force computation).
+    None,
+    /// The final half-kick.
+    Final,
+    /// The final half-kick and the next step's first half.
+    FinalAndDrift,
 }
 
 /// What the pair forces read of the particles (so that the forces can be written meanwhile).
@@ -360,6 +374,7 @@ impl Engine {
             lists: Lists::default(),
             dirty: true,
             moved: false,
+            drifted: false,
         }
     }
 
@@ -576,6 +591,7 @@ impl Engine {
             cross: Vec::new(),
             v_next: old.v_next,
             omega_next: old.omega_next,
+            x_next: old.x_next,
         };
         self.lists.index_rows();
         self.lists.split(rayon::current_num_threads());
@@ -587,12 +603,15 @@ impl Engine {
     /// The force computation (`update` = advance the contact histories; LIGGGHTS' set-up
     /// computation at the start of a run does not).
     pub fn compute_forces(&mut self, update: bool) {
-        self.forces(update, false);
+        self.forces(update, Kick::None);
     }
 
-    /// Forces, and with `integrate` the final half-kick of each particle right after its
-    /// force is summed (the same arithmetic as [`integrate::final_`], in one pass).
-    fn forces(&mut self, update: bool, integrate: bool) {
+    /// Forces, then what `kick` asks of each particle right after its force is summed: the
+    /// final half-kick of this step (the arithmetic of [`integrate::final_`]) and maybe the
+    /// first half of the next (that of [`integrate::initial`]), in the same pass.
+    fn forces(&mut self, update: bool, kick: Kick) {
+        let integrate = kick != Kick::None;
+        let drift = kick == Kick::FinalAndDrift;
         if self.dirty || self.moved || self.lists.len() != self.p.len() {
             self.rebuild();
         }
@@ -631,6 +650,7 @@ impl Engine {
             /// Velocities and spins after the half-kick, m/s and rad/s.
             v_next: &'a mut [V3],
             omega_next: &'a mut [V3],
+            x_next: &'a mut [V3],
         }
         let nb = l.blocks.len() - 1;
         let mut crosses: Vec<Vec<Cross>> = l
@@ -650,6 +670,7 @@ impl Engine {
         let n = p.len();
         l.v_next.resize(n, ZERO);
         l.omega_next.resize(n, ZERO);
+        l.x_next.resize(if drift { n } else { 0 }, ZERO);
         {
             let (mut f, mut t) = (p.f.as_mut_slice(), p.torque.as_mut_slice());
             let (mut pairs, mut radsum) = (l.pairs.as_slice(), l.radsum.as_slice());
@@ -660,6 +681,7 @@ impl Engine {
             );
             let mut wslots = l.walls.as_mut_slice();
             let (mut vn, mut wn) = (l.v_next.as_mut_slice(), l.omega_next.as_mut_slice());
+            let mut xn = l.x_next.as_mut_slice();
             for b in 0..nb {
                 let (lo, hi) = (l.blocks[b], l.blocks[b + 1]);
                 let (p0, p1) = (l.row_start[lo] as usize, l.row_start[hi] as usize);
@@ -675,6 +697,7 @@ impl Engine {
                 let (wh, wt) = wslots.split_at_mut((w1 - w0) as usize);
                 let (vh, vt) = vn.split_at_mut(hi - lo);
                 let (mh, mt) = wn.split_at_mut(hi - lo);
+                let (xh, xt) = xn.split_at_mut(if drift { hi - lo } else { 0 });
                 tasks.push(Task {
                     lo,
                     hi,
@@ -690,9 +713,10 @@ impl Engine {
                     w0,
                     v_next: vh,
                     omega_next: mh,
+                    x_next: xh,
                 });
                 (f, t, pairs, radsum, state, touch, force) = (ft, tt, pt, rt, st, ct, ot);
-                (wslots, vn, wn) = (wt, vt, mt);
+                (wslots, vn, wn, xn) = (wt, vt, mt, xt);
             }
         }
         let walls = &self.walls;
@@ -702,111 +726,141 @@ impl Engine {
         let dtf = 0.5 * dt;
         let dtfrotate = dtf / integrate::INERTIA;
         let (x, radius, mass, typ) = (&p.x, &p.radius, &p.mass, &p.typ);
-        tasks.into_par_iter().for_each(|task| {
-            let Task {
-                lo,
-                hi,
-                f,
-                t,
-                pairs,
-                radsum,
-                state,
-                touch,
-                force,
-                mut cross,
-                wslots,
-                w0,
-                v_next,
-                omega_next,
-            } = task;
-            f.fill(ZERO);
-            t.fill(ZERO);
-            // Pairs from earlier blocks: only j is ours; the history is a copy.
-            for c in &mut cross {
-                let mut was = true;
-                if let Some(o) = pair_force(
-                    &view,
-                    table,
-                    c.pair,
-                    c.radsum,
-                    &mut c.state,
-                    &mut was,
-                    update,
-                    dt,
-                ) {
-                    let j = c.pair.1 as usize - lo;
-                    sub_assign(&mut f[j], o.force);
-                    add_assign(&mut t[j], o.torque_j);
-                }
-            }
-            for ((((&pair, &rs), st), tc), out) in
-                pairs.iter().zip(radsum).zip(state).zip(touch).zip(force)
-            {
-                if let Some(o) = pair_force(&view, table, pair, rs, st, tc, update, dt) {
-                    let (i, j) = (pair.0 as usize, pair.1 as usize);
-                    add_assign(&mut f[i - lo], o.force);
-                    add_assign(&mut t[i - lo], o.torque_i);
-                    if j < hi {
-                        sub_assign(&mut f[j - lo], o.force);
-                        add_assign(&mut t[j - lo], o.torque_j);
+        let (x_build, trigger) = (&l.x_build, 0.25 * self.skin * self.skin);
+        let moved = tasks
+            .into_par_iter()
+            .map(|task| {
+                let Task {
+                    lo,
+                    hi,
+                    f,
+                    t,
+                    pairs,
+                    radsum,
+                    state,
+                    touch,
+                    force,
+                    mut cross,
+                    wslots,
+                    w0,
+                    v_next,
+                    omega_next,
+                    x_next,
+                } = task;
+                let mut moved = false;
+                f.fill(ZERO);
+                t.fill(ZERO);
+                // Pairs from earlier blocks: only j is ours; the history is a copy.
+                for c in &mut cross {
+                    let mut was = true;
+                    if let Some(o) = pair_force(
+                        &view,
+                        table,
+                        c.pair,
+                        c.radsum,
+                        &mut c.state,
+                        &mut was,
+                        update,
+                        dt,
+                    ) {
+                        let j = c.pair.1 as usize - lo;
+                        sub_assign(&mut f[j], o.force);
+                        add_assign(&mut t[j], o.torque_j);
                     }
-                    *out = o.force;
                 }
-            }
-            // The block's particles are complete: walls in wall order, gravity last, then the
-            // half-kick (into `v_next`: other blocks may still read the velocities).
-            for q in 0..hi - lo {
-                let i = lo + q;
-                let mut fi = f[q];
-                let mut ti = t[q];
-                let ws =
-                    &mut wslots[(wall_start[i] - w0) as usize..(wall_start[i + 1] - w0) as usize];
-                for slot in ws {
-                    match walls[slot.wall as usize].hit(x[i], radius[i]) {
-                        Some(hit) => {
-                            let c = ContactIn {
-                                delta: hit.delta,
-                                r: hit.r,
-                                radi: radius[i],
-                                radj: 0.0,
-                                mi: mass[i],
-                                mj: 0.0,
-                                vrel: view.v[i],
-                                omega_i: view.omega[i],
-                                omega_j: ZERO,
-                                itype: typ[i],
-                                jtype: wall_type,
-                                is_wall: true,
-                            };
-                            let o = hertz::<true>(table, &c, &mut slot.shear, update, dt);
-                            add_assign(&mut fi, o.force);
-                            add_assign(&mut ti, o.torque_i);
-                            slot.out = Some((hit, o.force));
+                for ((((&pair, &rs), st), tc), out) in
+                    pairs.iter().zip(radsum).zip(state).zip(touch).zip(force)
+                {
+                    if let Some(o) = pair_force(&view, table, pair, rs, st, tc, update, dt) {
+                        let (i, j) = (pair.0 as usize, pair.1 as usize);
+                        add_assign(&mut f[i - lo], o.force);
+                        add_assign(&mut t[i - lo], o.torque_i);
+                        if j < hi {
+                            sub_assign(&mut f[j - lo], o.force);
+                            add_assign(&mut t[j - lo], o.torque_j);
                         }
-                        None => {
-                            slot.shear = ZERO;
-                            slot.out = None;
+                        *out = o.force;
+                    }
+                }
+                // The block's particles are complete: walls in wall order, gravity last, then the
+                // half-kick (into `v_next`: other blocks may still read the velocities).
+                for q in 0..hi - lo {
+                    let i = lo + q;
+                    let mut fi = f[q];
+                    let mut ti = t[q];
+                    let ws = &mut wslots
+                        [(wall_start[i] - w0) as usize..(wall_start[i + 1] - w0) as usize];
+                    for slot in ws {
+                        match walls[slot.wall as usize].hit(x[i], radius[i]) {
+                            Some(hit) => {
+                                let c = ContactIn {
+                                    delta: hit.delta,
+                                    r: hit.r,
+                                    radi: radius[i],
+                                    radj: 0.0,
+                                    mi: mass[i],
+                                    mj: 0.0,
+                                    vrel: view.v[i],
+                                    omega_i: view.omega[i],
+                                    omega_j: ZERO,
+                                    itype: typ[i],
+                                    jtype: wall_type,
+                                    is_wall: true,
+                                };
+                                let o = hertz::<true>(table, &c, &mut slot.shear, update, dt);
+                                add_assign(&mut fi, o.force);
+                                add_assign(&mut ti, o.torque_i);
+                                slot.out = Some((hit, o.force));
+                            }
+                            None => {
+                                slot.shear = ZERO;
+                                slot.out = None;
+                            }
                         }
                     }
-                }
-                add_assign(&mut fi, scale(gravity, mass[i]));
-                f[q] = fi;
-                t[q] = ti;
-                if integrate {
-                    let dtfm = dtf / mass[i];
-                    let dtirotate = dtfrotate / (radius[i] * radius[i] * mass[i]);
-                    let (v, w) = (view.v[i], view.omega[i]);
-                    for k in 0..3 {
-                        v_next[q][k] = v[k] + dtfm * fi[k];
-                        omega_next[q][k] = w[k] + dtirotate * ti[k];
+                    add_assign(&mut fi, scale(gravity, mass[i]));
+                    f[q] = fi;
+                    t[q] = ti;
+                    if integrate {
+                        let dtfm = dtf / mass[i];
+                        let dtirotate = dtfrotate / (radius[i] * radius[i] * mass[i]);
+                        let (mut v, mut w) = (view.v[i], view.omega[i]);
+                        for k in 0..3 {
+                            v[k] += dtfm * fi[k];
+                            w[k] += dtirotate * ti[k];
+                        }
+                        if drift {
+                            // The next step's first half, with the same forces.
+                            let mut xi = x[i];
+                            for k in 0..3 {
+                                v[k] += dtfm * fi[k];
+                                xi[k] += dt * v[k];
+                            }
+                            for k in 0..3 {
+                                w[k] += dtirotate * ti[k];
+                            }
+                            if let Some(b) = x_build.get(i) {
+                                let d = [xi[0] - b[0], xi[1] - b[1], xi[2] - b[2]];
+                                moved |= d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > trigger;
+                            }
+                            x_next[q] = xi;
+                        }
+                        v_next[q] = v;
+                        omega_next[q] = w;
                     }
                 }
-            }
-        });
+                moved
+            })
+            .reduce(|| false, |a, b| a || b);
 
         if integrate {
             std::mem::swap(&mut p.v, &mut l.v_next);
             std::mem::swap(&mut p.omega, &mut l.omega_next);
+        }
+        if drift {
+            std::mem::swap(&mut p.x, &mut l.x_next);
+            self.moved |= moved;
+            self.drifted = true;
         }
     }
 
@@ -820,6 +874,10 @@ impl Engine {
     /// First half of a step: integrate, advance the step counter. Particles may be added or
     /// removed between this and [`Engine::end_step`] (LIGGGHTS' `pre_exchange`).
     pub fn begin_step(&mut self) {
+        self.step += 1;
+        if std::mem::take(&mut self.drifted) {
+            return;
+        }
         let p = &mut self.p;
         let trigger = 0.25 * self.skin * self.skin;
         let moved = integrate::initial(
@@ -834,12 +892,19 @@ impl Engine {
             (&self.lists.x_build, trigger),
         );
         self.moved |= moved;
-        self.step += 1;
     }
 
     /// Second half: neighbour check, forces, final integration.
     pub fn end_step(&mut self) {
-        self.forces(true, true);
+        self.forces(true, Kick::Final);
+    }
+
+    /// [`Engine::end_step`], then already the integration of the next
+    /// [`Engine::begin_step`] (which then only counts the step), in the same pass over the
+    /// particles. For steps whose end state nobody looks at: positions and velocities are
+    /// then those of the next step's first half.
+    pub fn end_step_and_drift(&mut self) {
+        self.forces(true, Kick::FinalAndDrift);
     }
 
     /// One full step.

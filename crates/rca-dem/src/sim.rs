@@ -405,7 +405,17 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
             sum.lost += lost.iter().filter(|&&l| l).count() as u64;
             e.remove(&lost);
         }
-        e.end_step();
+        // The end state of a step is looked at only for thermo rows and dumps; otherwise the
+        // next step's first half is done in the same pass.
+        let observed = step.is_multiple_of(dump_every)
+            || step == n_run
+            || step == n_prefill
+            || step == n_start;
+        if observed {
+            e.end_step();
+        } else {
+            e.end_step_and_drift();
+        }
         particle_steps += e.p.len() as u64;
         if step == n_start && n_start > 0 {
             // The deck's second `run`: the last row of the first, a new thermo header, the
