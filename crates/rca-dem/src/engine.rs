@@ -163,6 +163,9 @@ struct Lists {
     blocks: Vec<usize>,
     /// Per block, the pairs from earlier blocks into it, in pair order.
     cross: Vec<Vec<u32>>,
+    /// Per block, the estimated work at the split and the seconds its tasks took since.
+    block_work: Vec<u64>,
+    block_time: Vec<f64>,
     /// Scratch for the velocities, spins and positions after the kicks.
     v_next: Vec<V3>,
     omega_next: Vec<V3>,
@@ -194,31 +197,60 @@ impl Lists {
     /// pouring bed is dense below and sparse above, so equal pair counts would not balance.
     fn split(&mut self, threads: usize) {
         let n = self.len();
-        let t = threads.clamp(1, n.max(1));
+        let t = threads.clamp(1, n.max(1)).min(u16::MAX as usize);
         let mut blocks = vec![0usize; t + 1];
         if t > 1 {
+            // Seconds per unit of estimated work of each block since the last split: the
+            // estimate misses what the processor makes of it (and a block's pairs from the
+            // one before), the measured times do not. The split moves no result: the sums
+            // are the same bits for any blocks.
+            let rate: Vec<f64> = if self.block_time.len() == t
+                && self.block_time.iter().all(|&s| s > 0.0)
+                && self.block_work.iter().all(|&w| w > 0)
+            {
+                (0..t)
+                    .map(|b| self.block_time[b] / self.block_work[b] as f64)
+                    .collect()
+            } else {
+                vec![1.0; t]
+            };
+            let old = std::mem::take(&mut self.blocks);
+            let mut est = Vec::with_capacity(n);
             let mut work = Vec::with_capacity(n + 1);
-            work.push(0u64);
-            let mut acc = 0u64;
+            work.push(0.0f64);
+            let mut acc = 0.0;
+            let mut ob = 0;
             for i in 0..n {
                 let row = self.row_start[i] as usize..self.row_start[i + 1] as usize;
                 let touching = self.touch[row.clone()].iter().filter(|&&x| x).count();
                 let walls = (self.wall_start[i + 1] - self.wall_start[i]) as u64;
-                acc += 4 + row.len() as u64 + 9 * touching as u64 + 6 * walls;
+                let e = 4 + row.len() as u64 + 9 * touching as u64 + 6 * walls;
+                est.push(e);
+                while ob + 1 < t && old.get(ob + 1).is_some_and(|&b| i >= b) {
+                    ob += 1;
+                }
+                acc += e as f64 * rate[ob];
                 work.push(acc);
             }
             for b in 1..t {
-                let want = acc * b as u64 / t as u64;
+                let want = acc * b as f64 / t as f64;
                 blocks[b] = work.partition_point(|&w| w < want).min(n);
                 blocks[b] = blocks[b].max(blocks[b - 1]);
             }
+            blocks[t] = n;
+            self.block_work = (0..t)
+                .map(|b| est[blocks[b]..blocks[b + 1]].iter().sum())
+                .collect();
+        } else {
+            self.block_work = vec![1];
         }
         blocks[t] = n;
+        self.block_time = vec![0.0; t];
         let mut cross = vec![Vec::new(); t];
         if t > 1 {
-            let mut owner = vec![0u8; n];
+            let mut owner = vec![0u16; n];
             for b in 0..t {
-                owner[blocks[b]..blocks[b + 1]].fill(b as u8);
+                owner[blocks[b]..blocks[b + 1]].fill(b as u16);
             }
             for (k, &(i, j)) in self.pairs.iter().enumerate() {
                 let (bi, bj) = (owner[i as usize], owner[j as usize]);
@@ -587,8 +619,10 @@ impl Engine {
             wall_start,
             walls: wslots,
             x_build: p.x.clone(),
-            blocks: Vec::new(),
+            blocks: old.blocks,
             cross: Vec::new(),
+            block_work: old.block_work,
+            block_time: old.block_time,
             v_next: old.v_next,
             omega_next: old.omega_next,
             x_next: old.x_next,
