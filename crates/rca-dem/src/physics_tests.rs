@@ -72,7 +72,8 @@ fn head_on(e: f64, v: f64) -> (f64, f64, f64) {
             break;
         }
     }
-    let vrel = g.p.v[1][0] - g.p.v[0][0];
+    let (a, b) = (g.index_of(1).expect("1"), g.index_of(2).expect("2"));
+    let vrel = g.p.v[b][0] - g.p.v[a][0];
     (vrel / v, touching as f64 * dt, tc)
 }
 
@@ -372,7 +373,7 @@ fn consumption_matches_the_rate_law_on_a_frozen_bed() {
 }
 
 #[test]
-fn same_bytes_for_one_and_two_threads() {
+fn same_bytes_for_one_two_and_three_threads() {
     let dir = tempfile::tempdir().expect("tempdir");
     let gen_dir = dir.path().join("gen");
     let mut case = rca_furnace::FurnaceCase::base();
@@ -382,7 +383,8 @@ fn same_bytes_for_one_and_two_threads() {
     }
     rca_furnace::write_all(&case, 32, 1.6e-4, &gen_dir).expect("gen");
     let mut outs = Vec::new();
-    for threads in [1, 2, 2] {
+    // 3 threads: three blocks, pairs reaching a block from the one two before it.
+    for threads in [1, 2, 2, 3] {
         let out = dir.path().join(format!("out{threads}_{}", outs.len()));
         let mut cfg = crate::DemConfig::new(&gen_dir, &out);
         cfg.time = 0.6;
@@ -477,8 +479,10 @@ fn forces_do_not_depend_on_threads_in_a_dense_pile() {
             (g.p.x.clone(), g.p.omega.clone())
         })
     };
-    let (a, b) = (run(1), run(2));
+    let (a, b, c) = (run(1), run(2), run(3));
     assert!(a.0.iter().zip(&b.0).all(|(p, q)| p == q));
     assert!(a.1.iter().zip(&b.1).all(|(p, q)| p == q));
+    assert!(a.0.iter().zip(&c.0).all(|(p, q)| p == q));
+    assert!(a.1.iter().zip(&c.1).all(|(p, q)| p == q));
     assert!(a.1.iter().any(|w| dot(*w, *w) > 0.0));
 }

@@ -44,7 +44,7 @@ fn frame(out: &mut String, e: &Engine) {
         e.step,
         e.p.len()
     );
-    for i in 0..e.p.len() {
+    for i in e.by_id() {
         let _ = write!(out, "{}", e.p.id[i]);
         for v in [e.p.x[i], e.p.v[i], e.p.omega[i]] {
             for c in v {
