@@ -16,6 +16,8 @@
 //! order per particle is the pair order whatever the blocks: the same bits for any number
 //! of threads, with no atomics and no reduction whose order depends on scheduling.
 
+use std::time::Instant;
+
 use rayon::prelude::*;
 
 use crate::cells::cell_order;
@@ -284,6 +286,8 @@ pub struct Engine {
     pub step: u64,
     /// Neighbour list builds done.
     pub n_builds: u64,
+    /// Where the time went (wall clock, s).
+    pub times: PhaseTimes,
     lists: Lists,
     /// Particles were added (or positions set from outside) since the last build.
     dirty: bool,
@@ -291,6 +295,17 @@ pub struct Engine {
     moved: bool,
     /// The next step's first half was done with this one's forces.
     drifted: bool,
+}
+
+/// Wall-clock seconds spent in the engine's phases.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Neighbour builds: cell sort, pair search, histories carried over, wall lists, blocks.
+    pub rebuild_s: f64,
+    /// The blocks' tasks: pair forces, walls, gravity and the kicks (and drifts) after them.
+    pub forces_s: f64,
+    /// Drifts done on their own (steps before a thermo row or a dump).
+    pub drift_s: f64,
 }
 
 /// What follows the force computation, per particle.
@@ -403,6 +418,7 @@ impl Engine {
             skin,
             step: 0,
             n_builds: 0,
+            times: PhaseTimes::default(),
             lists: Lists::default(),
             dirty: true,
             moved: false,
@@ -647,7 +663,9 @@ impl Engine {
         let integrate = kick != Kick::None;
         let drift = kick == Kick::FinalAndDrift;
         if self.dirty || self.moved || self.lists.len() != self.p.len() {
+            let t = Instant::now();
             self.rebuild();
+            self.times.rebuild_s += t.elapsed().as_secs_f64();
         }
         if self.lists.blocks.len() != rayon::current_num_threads().clamp(1, self.p.len().max(1)) + 1
         {
@@ -761,9 +779,11 @@ impl Engine {
         let dtfrotate = dtf / integrate::INERTIA;
         let (x, radius, mass, typ) = (&p.x, &p.radius, &p.mass, &p.typ);
         let (x_build, trigger) = (&l.x_build, 0.25 * self.skin * self.skin);
-        let moved = tasks
+        let t_tasks = Instant::now();
+        let done: Vec<(bool, f64)> = tasks
             .into_par_iter()
             .map(|task| {
+                let started = Instant::now();
                 let Task {
                     lo,
                     hi,
@@ -883,9 +903,14 @@ impl Engine {
                         omega_next[q] = w;
                     }
                 }
-                moved
+                (moved, started.elapsed().as_secs_f64())
             })
-            .reduce(|| false, |a, b| a || b);
+            .collect();
+        let moved = done.iter().any(|d| d.0);
+        for (b, d) in done.iter().enumerate() {
+            l.block_time[b] += d.1;
+        }
+        self.times.forces_s += t_tasks.elapsed().as_secs_f64();
 
         if integrate {
             std::mem::swap(&mut p.v, &mut l.v_next);
@@ -912,6 +937,7 @@ impl Engine {
         if std::mem::take(&mut self.drifted) {
             return;
         }
+        let t = Instant::now();
         let p = &mut self.p;
         let trigger = 0.25 * self.skin * self.skin;
         let moved = integrate::initial(
@@ -926,6 +952,7 @@ impl Engine {
             (&self.lists.x_build, trigger),
         );
         self.moved |= moved;
+        self.times.drift_s += t.elapsed().as_secs_f64();
     }
 
     /// Second half: neighbour check, forces, final integration.

@@ -104,6 +104,8 @@ pub struct Summary {
     pub wall_s: f64,
     /// Σ particles over steps / wall time.
     pub particle_steps_per_s: f64,
+    /// Where the stepping loop's time went (the rest: feed, consumption, output).
+    pub times: crate::engine::PhaseTimes,
 }
 
 /// Progress report: (step, total steps, particles).
@@ -443,15 +445,20 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
         .map_err(DemError::io(&log_path))?;
     let _ = writeln!(
         f,
-        "Loop time of {wall} on {} threads for {n_run} steps with {} atoms ({:.3e} particle-steps/s, {} neighbour builds)",
+        "Loop time of {wall} on {} threads for {n_run} steps with {} atoms ({:.3e} particle-steps/s, {} neighbour builds; {:.3} s neighbour builds, {:.3} s forces and kicks, {:.3} s drifts, {:.3} s feed, consumption and output)",
         rayon::current_num_threads(),
         e.p.len(),
         particle_steps as f64 / wall.max(1e-9),
-        e.n_builds
+        e.n_builds,
+        e.times.rebuild_s,
+        e.times.forces_s,
+        e.times.drift_s,
+        wall - e.times.rebuild_s - e.times.forces_s - e.times.drift_s
     );
     sum.steps = n_run;
     sum.particles = e.p.len();
     sum.neighbour_builds = e.n_builds;
+    sum.times = e.times;
     sum.wall_s = wall;
     sum.particle_steps_per_s = particle_steps as f64 / wall.max(1e-9);
     Ok(sum)
