@@ -182,15 +182,12 @@ impl Lists {
 
     /// Row starts from the sorted pair list.
     fn index_rows(&mut self) {
-        let n = self.len();
-        let mut start = vec![0u32; n + 1];
-        for &(i, _) in &self.pairs {
-            start[i as usize + 1] += 1;
-        }
-        for k in 0..n {
-            start[k + 1] += start[k];
-        }
-        self.row_start = start;
+        let pairs = &self.pairs;
+        self.row_start = (0..self.len() + 1)
+            .into_par_iter()
+            .with_min_len(4 * MIN_LEN)
+            .map(|i| pairs.partition_point(|p| (p.0 as usize) < i) as u32)
+            .collect();
     }
 
     /// Blocks of about equal work, one per thread, and the pairs across them. The work of a
@@ -222,12 +219,18 @@ impl Lists {
             work.push(0.0f64);
             let mut acc = 0.0;
             let mut ob = 0;
-            for i in 0..n {
-                let row = self.row_start[i] as usize..self.row_start[i + 1] as usize;
-                let touching = self.touch[row.clone()].iter().filter(|&&x| x).count();
-                let walls = (self.wall_start[i + 1] - self.wall_start[i]) as u64;
-                let e = 4 + row.len() as u64 + 9 * touching as u64 + 6 * walls;
-                est.push(e);
+            let (rs, ws, touch) = (&self.row_start, &self.wall_start, &self.touch);
+            (0..n)
+                .into_par_iter()
+                .with_min_len(4 * MIN_LEN)
+                .map(|i| {
+                    let row = rs[i] as usize..rs[i + 1] as usize;
+                    let touching = touch[row.clone()].iter().filter(|&&x| x).count();
+                    let walls = (ws[i + 1] - ws[i]) as u64;
+                    4 + row.len() as u64 + 9 * touching as u64 + 6 * walls
+                })
+                .collect_into_vec(&mut est);
+            for (i, &e) in est.iter().enumerate() {
                 while ob + 1 < t && old.get(ob + 1).is_some_and(|&b| i >= b) {
                     ob += 1;
                 }
@@ -254,10 +257,25 @@ impl Lists {
             for b in 0..t {
                 owner[blocks[b]..blocks[b + 1]].fill(b as u16);
             }
-            for (k, &(i, j)) in self.pairs.iter().enumerate() {
-                let (bi, bj) = (owner[i as usize], owner[j as usize]);
-                if bi != bj {
-                    cross[bj as usize].push(k as u32);
+            let owner = &owner;
+            let parts: Vec<Vec<Vec<u32>>> = self
+                .pairs
+                .par_chunks(4 * PAIR_CHUNK)
+                .enumerate()
+                .map(|(c, chunk)| {
+                    let mut mine = vec![Vec::new(); t];
+                    for (q, &(i, j)) in chunk.iter().enumerate() {
+                        let (bi, bj) = (owner[i as usize], owner[j as usize]);
+                        if bi != bj {
+                            mine[bj as usize].push((c * 4 * PAIR_CHUNK + q) as u32);
+                        }
+                    }
+                    mine
+                })
+                .collect();
+            for part in parts {
+                for (b, ks) in part.into_iter().enumerate() {
+                    cross[b].extend(ks);
                 }
             }
         }
