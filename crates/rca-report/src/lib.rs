@@ -9,6 +9,7 @@
 //! (DejaVu Sans, `fonts/`), so they need no system fonts. The user-facing description is
 //! `docs/report.md`.
 
+pub mod autocorr;
 mod csv;
 mod error;
 mod plot;

@@ -1,13 +1,21 @@
 //! `rca summary`: statistics of every numeric column over a window, per group, as CSV.
 //!
 //! Output columns: the file's key columns (none; `mode`; or `parameter,value,mode`), then
-//! `column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s`.
-//! One row per group and column, groups in order of first appearance, columns in rca's
-//! order. The last four say which rows of the group the window actually covered.
+//! `column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s,
+//! tau_int,n_eff,sem,sem_reliable`. One row per group and column, groups in order of first
+//! appearance, columns in rca's order. `first_*`/`last_*` say which rows of the group the
+//! window actually covered; the last four are the error of the mean of correlated frames
+//! ([`crate::autocorr`]).
+//!
+//! After each resistance column (`resistance…_ohm`) come two derived rows that count open
+//! frames instead of dropping them: `conductance…_S`, the conductance `1/R` of every frame
+//! with an open circuit (`R = inf`) as 0 S, and `resistance…_from_mean_conductance_ohm`,
+//! `1/mean` of that conductance with its standard error `sem_G/mean²` (first order).
 
 use std::io::{self, Write};
 
 use crate::ReportError;
+use crate::autocorr::{MeanError, mean_error};
 use crate::stats::Stats;
 use crate::table::Table;
 use crate::window::Window;
@@ -17,10 +25,13 @@ use crate::window::Window;
 pub struct SummaryRow {
     /// Index into [`Table::groups`].
     pub group: usize,
-    /// Index into [`Table::columns`].
-    pub column: usize,
-    /// The statistics.
+    /// The column: one of [`Table::columns`], or a derived one (conductance, the resistance
+    /// of the mean conductance).
+    pub column: String,
+    /// The statistics (a derived resistance has only `n`, `n_excluded` and `mean`).
     pub stats: Stats,
+    /// The error of the mean, correlation counted (`None` for fewer than two values).
+    pub error: Option<MeanError>,
     /// Smallest timestep of the group in the window.
     pub first_timestep: u64,
     /// Largest timestep of the group in the window.
@@ -44,6 +55,10 @@ pub const SUMMARY_COLUMNS: &[&str] = &[
     "last_timestep",
     "first_time_s",
     "last_time_s",
+    "tau_int",
+    "n_eff",
+    "sem",
+    "sem_reliable",
 ];
 
 /// Statistics of every numeric column of every group over `window`. A column that a group
@@ -67,18 +82,62 @@ pub fn summarize(table: &Table, window: &Window) -> Result<Vec<SummaryRow>, Repo
             if values.is_empty() {
                 continue;
             }
-            rows.push(SummaryRow {
+            let row = |column: String, stats: Stats, error: Option<MeanError>| SummaryRow {
                 group,
                 column,
-                stats: Stats::of(&values),
+                stats,
+                error,
                 first_timestep: first,
                 last_timestep: last,
                 first_time_s,
                 last_time_s,
-            });
+            };
+            let name = &table.columns[column];
+            let (stats, error) = stats_and_error(&values);
+            rows.push(row(name.clone(), stats, error));
+            if let Some((g_name, r_name)) = conductance_names(name) {
+                // Open circuits (R = inf) count as 0 S; nan and empty fields stay out.
+                let g: Vec<f64> = values
+                    .iter()
+                    .map(|&r| if r == f64::INFINITY { 0.0 } else { 1.0 / r })
+                    .collect();
+                let (gs, ge) = stats_and_error(&g);
+                rows.push(row(g_name, gs, ge));
+                let implied = gs.mean.map(|m| 1.0 / m);
+                let r_error = ge.zip(gs.mean).map(|(e, m)| MeanError {
+                    sem: e.sem / (m * m),
+                    ..e
+                });
+                let r_stats = Stats {
+                    mean: implied,
+                    sd: None,
+                    min: None,
+                    max: None,
+                    ..gs
+                };
+                rows.push(row(r_name, r_stats, r_error));
+            }
         }
     }
     Ok(rows)
+}
+
+/// Statistics of `values` and the error of their mean (over the finite values, in order).
+fn stats_and_error(values: &[f64]) -> (Stats, Option<MeanError>) {
+    let stats = Stats::of(values);
+    let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    let error = stats.sd.and_then(|sd| mean_error(&finite, sd));
+    (stats, error)
+}
+
+/// For a resistance column `resistance<X>_ohm`: `conductance<X>_S` and
+/// `resistance<X>_from_mean_conductance_ohm`.
+fn conductance_names(column: &str) -> Option<(String, String)> {
+    let mid = column.strip_prefix("resistance")?.strip_suffix("_ohm")?;
+    Some((
+        format!("conductance{mid}_S"),
+        format!("resistance{mid}_from_mean_conductance_ohm"),
+    ))
 }
 
 /// Write `rows` as CSV (header, then one line per row) to `out`.
@@ -105,8 +164,9 @@ pub fn write_summary_csv(
             .collect();
         let s = &row.stats;
         let opt = |v: Option<f64>| v.map(fmt_f64).unwrap_or_default();
+        let e = row.error;
         fields.extend([
-            quote(&table.columns[row.column]),
+            quote(&row.column),
             s.n.to_string(),
             s.n_excluded.to_string(),
             opt(s.mean),
@@ -117,6 +177,10 @@ pub fn write_summary_csv(
             row.last_timestep.to_string(),
             opt(row.first_time_s),
             opt(row.last_time_s),
+            opt(e.map(|e| e.tau_int)),
+            opt(e.map(|e| e.n_eff)),
+            opt(e.map(|e| e.sem)),
+            e.map(|e| e.reliable.to_string()).unwrap_or_default(),
         ]);
         writeln!(out, "{}", fields.join(","))?;
     }
@@ -170,10 +234,15 @@ mod tests {
         let text = "timestep,time_s,resistance_ohm,status\n\
             100,1,1,ok\n200,2,2,ok\n250,2.5,inf,open\n300,3,3,ok\n400,4,4,ok\n500,5,,inaccurate\n";
         let csv = csv_of(text, Window::default());
+        // 1, 2, 3, 4: sd/2 (τ = ½; four frames are too few for the estimate to be reliable).
+        // Conductance 1, ½, ⅓, ¼ and 0 for the open frame: mean 5/12, sd 0.3727, sem sd/√5;
+        // the resistance of the mean conductance 12/5 with sem (sd/√5)/(5/12)².
         assert_eq!(
             csv,
-            "column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s\n\
-             resistance_ohm,4,2,2.5,1.2909944487358056,1.0,4.0,100,500,1.0,5.0\n"
+            "column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s,tau_int,n_eff,sem,sem_reliable\n\
+             resistance_ohm,4,2,2.5,1.2909944487358056,1.0,4.0,100,500,1.0,5.0,0.5,4.0,0.6454972243679028,false\n\
+             conductance_S,5,1,0.4166666666666667,0.3726779962499649,0.0,1.0,100,500,1.0,5.0,0.5,5.0,0.16666666666666663,false\n\
+             resistance_from_mean_conductance_ohm,5,1,2.4,,,,100,500,1.0,5.0,0.5,5.0,0.9599999999999996,false\n"
         );
         // The window [2, 3] s keeps 2, inf, 3.
         let w = Window {
@@ -183,7 +252,7 @@ mod tests {
         };
         assert_eq!(
             line_for(&csv_of(text, w), "resistance_ohm"),
-            "resistance_ohm,2,1,2.5,0.7071067811865476,2.0,3.0,200,300,2.0,3.0"
+            "resistance_ohm,2,1,2.5,0.7071067811865476,2.0,3.0,200,300,2.0,3.0,0.5,2.0,0.5,false"
         );
         let w = Window {
             from: Some(400.0),
@@ -192,7 +261,7 @@ mod tests {
         };
         assert_eq!(
             line_for(&csv_of(text, w), "resistance_ohm"),
-            "resistance_ohm,1,1,4.0,,4.0,4.0,400,500,4.0,5.0"
+            "resistance_ohm,1,1,4.0,,4.0,4.0,400,500,4.0,5.0,,,,"
         );
     }
 
@@ -206,12 +275,18 @@ mod tests {
         let long = csv_of(LONG, Window::default());
         assert_eq!(
             long,
-            "mode,column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s\n\
-             e:b,resistance_ohm,2,0,2.0,1.4142135623730951,1.0,3.0,1,2,0.1,0.2\n\
-             e:b,n_particles,2,0,11.0,1.4142135623730951,10.0,12.0,1,2,0.1,0.2\n\
-             e:s,resistance_ohm,1,1,10.0,,10.0,10.0,1,2,0.1,0.2\n\
-             e:s,n_particles,2,0,11.0,1.4142135623730951,10.0,12.0,1,2,0.1,0.2\n"
+            "mode,column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s,tau_int,n_eff,sem,sem_reliable\n\
+             e:b,resistance_ohm,2,0,2.0,1.4142135623730951,1.0,3.0,1,2,0.1,0.2,0.5,2.0,1.0,false\n\
+             e:b,conductance_S,2,0,0.6666666666666666,0.4714045207910317,0.3333333333333333,1.0,1,2,0.1,0.2,0.5,2.0,0.3333333333333333,false\n\
+             e:b,resistance_from_mean_conductance_ohm,2,0,1.5,,,,1,2,0.1,0.2,0.5,2.0,0.75,false\n\
+             e:b,n_particles,2,0,11.0,1.4142135623730951,10.0,12.0,1,2,0.1,0.2,0.5,2.0,1.0,false\n\
+             e:s,resistance_ohm,1,1,10.0,,10.0,10.0,1,2,0.1,0.2,,,,\n\
+             e:s,conductance_S,2,0,0.05,0.07071067811865477,0.0,0.1,1,2,0.1,0.2,0.5,2.0,0.05,false\n\
+             e:s,resistance_from_mean_conductance_ohm,2,0,20.0,,,,1,2,0.1,0.2,0.5,2.0,19.999999999999996,false\n\
+             e:s,n_particles,2,0,11.0,1.4142135623730951,10.0,12.0,1,2,0.1,0.2,0.5,2.0,1.0,false\n"
         );
+        // e:s: 10 Ω, then open: one connected frame, but a mean conductance of 0.05 S over
+        // both, so 20 Ω.
         assert_eq!(csv_of(WIDE, Window::default()), long);
     }
 
@@ -224,10 +299,16 @@ mod tests {
         let csv = csv_of(text, Window::default());
         assert_eq!(
             csv,
-            "parameter,value,mode,column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s\n\
-             p.k,1e3,e:b,resistance_ohm,2,0,1.5,0.7071067811865476,1.0,2.0,1,2,0.1,0.2\n\
-             p.k,1e4,e:b,resistance_ohm,2,0,5.0,1.4142135623730951,4.0,6.0,1,2,0.1,0.2\n\
-             q,0.5,e:b,resistance_ohm,1,0,7.0,,7.0,7.0,1,1,0.1,0.1\n"
+            "parameter,value,mode,column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s,tau_int,n_eff,sem,sem_reliable\n\
+             p.k,1e3,e:b,resistance_ohm,2,0,1.5,0.7071067811865476,1.0,2.0,1,2,0.1,0.2,0.5,2.0,0.5,false\n\
+             p.k,1e3,e:b,conductance_S,2,0,0.75,0.3535533905932738,0.5,1.0,1,2,0.1,0.2,0.5,2.0,0.25,false\n\
+             p.k,1e3,e:b,resistance_from_mean_conductance_ohm,2,0,1.3333333333333333,,,,1,2,0.1,0.2,0.5,2.0,0.4444444444444444,false\n\
+             p.k,1e4,e:b,resistance_ohm,2,0,5.0,1.4142135623730951,4.0,6.0,1,2,0.1,0.2,0.5,2.0,1.0,false\n\
+             p.k,1e4,e:b,conductance_S,2,0,0.20833333333333331,0.05892556509887897,0.16666666666666666,0.25,1,2,0.1,0.2,0.5,2.0,0.04166666666666667,false\n\
+             p.k,1e4,e:b,resistance_from_mean_conductance_ohm,2,0,4.800000000000001,,,,1,2,0.1,0.2,0.5,2.0,0.9600000000000003,false\n\
+             q,0.5,e:b,resistance_ohm,1,0,7.0,,7.0,7.0,1,1,0.1,0.1,,,,\n\
+             q,0.5,e:b,conductance_S,1,0,0.14285714285714285,,0.14285714285714285,0.14285714285714285,1,1,0.1,0.1,,,,\n\
+             q,0.5,e:b,resistance_from_mean_conductance_ohm,1,0,7.0,,,,1,1,0.1,0.1,,,,\n"
         );
     }
 

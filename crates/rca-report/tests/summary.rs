@@ -27,15 +27,15 @@ fn wide_and_long_of_one_run_agree() {
     };
     let long = summary_csv("long.csv", w);
     assert_eq!(summary_csv("wide.csv", w), long);
-    // 2 modes × 12 numeric columns.
-    assert_eq!(long.lines().count(), 1 + 2 * 12);
+    // 2 modes × (12 numeric columns + 2 derived rows per resistance column).
+    assert_eq!(long.lines().count(), 1 + 2 * (12 + 4));
     let base = long
         .lines()
         .find(|l| l.starts_with("electrode:base,resistance_full_ohm,"))
         .expect("row");
     // t = 10 … 30 s in steps of 0.5 s: 41 frames, the inaccurate one at 23.5 s excluded.
     assert!(base.contains(",40,1,"), "{base}");
-    assert!(base.ends_with(",100000,300000,10.0,30.0"), "{base}");
+    assert!(base.contains(",100000,300000,10.0,30.0,"), "{base}");
 }
 
 #[test]
@@ -44,11 +44,11 @@ fn real_rca_output_with_timings() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s"
+        "column,n,n_excluded,mean,sd,min,max,first_timestep,last_timestep,first_time_s,last_time_s,tau_int,n_eff,sem,sem_reliable"
     );
     assert_eq!(
         lines[1],
-        "resistance_ohm,1,0,0.11427967471089619,,0.11427967471089619,0.11427967471089619,50000,50000,1.0,1.0"
+        "resistance_ohm,1,0,0.11427967471089619,,0.11427967471089619,0.11427967471089619,50000,50000,1.0,1.0,,,,"
     );
     assert!(
         lines
@@ -92,5 +92,5 @@ fn steps_window_on_a_file_without_time() {
     let csv = summary_csv("single_no_dt.csv", w);
     let r = csv.lines().nth(1).expect("row");
     assert!(r.starts_with("resistance_ohm,11,0,"), "{r}");
-    assert!(r.ends_with(",50000,100000,,"), "{r}");
+    assert!(r.contains(",50000,100000,,,"), "{r}");
 }
