@@ -59,7 +59,7 @@ pub fn mean_error(x: &[f64], sd: f64) -> Option<MeanError> {
             / nf
     };
     let c0 = c(0);
-    if !(c0 > 0.0) || sd == 0.0 {
+    if c0.is_nan() || c0 <= 0.0 || sd == 0.0 {
         // A constant series: its mean is exact.
         return Some(MeanError {
             tau_int: 0.5,
