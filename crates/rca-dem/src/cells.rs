@@ -161,12 +161,17 @@ impl CellOrder {
                 out
             })
             .collect();
-        let mut pairs = Vec::with_capacity(chunks.iter().map(Vec::len).sum());
-        for c in chunks {
-            pairs.extend(c);
-        }
-        pairs
+        concat(chunks)
     }
+}
+
+/// The chunks' pairs, in chunk order.
+fn concat(chunks: Vec<Vec<(u32, u32)>>) -> Vec<(u32, u32)> {
+    let mut pairs = Vec::with_capacity(chunks.iter().map(Vec::len).sum());
+    for c in chunks {
+        pairs.extend(c);
+    }
+    pairs
 }
 
 /// Pairs `(i, j)`, `i < j`, within `ri + rj + skin`, sorted. `x` in m.
@@ -218,11 +223,7 @@ pub fn build_pairs(x: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
             out
         })
         .collect();
-    let mut pairs = Vec::with_capacity(chunks.iter().map(Vec::len).sum());
-    for c in chunks {
-        pairs.extend(c);
-    }
-    pairs
+    concat(chunks)
 }
 
 #[cfg(test)]
