@@ -941,6 +941,43 @@ impl Engine {
         }
     }
 
+    /// Makes the next force computation rebuild the lists (tests compare it with what the
+    /// compacted lists give).
+    #[cfg(test)]
+    pub(crate) fn invalidate_lists(&mut self) {
+        self.dirty = true;
+    }
+
+    /// Every listed pair's history and touch flag by (id of i, id of j), and every wall slot's
+    /// history by (id, wall), sorted (tests).
+    #[cfg(test)]
+    pub(crate) fn histories(&self) -> (Vec<((u32, u32), V3, bool)>, Vec<((u32, u32), V3)>) {
+        let l = &self.lists;
+        let id = &self.p.id;
+        let mut pairs: Vec<_> = l
+            .pairs
+            .iter()
+            .enumerate()
+            .map(|(k, &(i, j))| {
+                (
+                    (id[i as usize], id[j as usize]),
+                    l.state[k].shear,
+                    l.touch[k],
+                )
+            })
+            .collect();
+        pairs.sort_by_key(|p| p.0);
+        let mut walls: Vec<_> = (0..l.len())
+            .flat_map(|i| {
+                l.walls[l.wall_start[i] as usize..l.wall_start[i + 1] as usize]
+                    .iter()
+                    .map(move |s| ((id[i], s.wall), s.shear))
+            })
+            .collect();
+        walls.sort_by_key(|w| w.0);
+        (pairs, walls)
+    }
+
     /// Set-up force computation before the first step of a run (no history update). The
     /// neighbour lists are rebuilt, so positions set from outside since the last step count.
     pub fn setup(&mut self) {

@@ -486,3 +486,106 @@ fn forces_do_not_depend_on_threads_in_a_dense_pile() {
     assert!(a.1.iter().zip(&c.1).all(|(p, q)| p == q));
     assert!(a.1.iter().any(|w| dot(*w, *w) > 0.0));
 }
+
+#[test]
+fn removal_compacts_the_lists_to_what_a_rebuild_gives() {
+    // A settling pile; then every seventh particle removed. One engine goes on with its
+    // compacted lists, the other rebuilds them (and re-sorts its particles): the same
+    // contacts, the same histories carried, forces equal to round-off (the order of the sums
+    // follows the memory order, which the rebuild changes).
+    let make = || {
+        let floor = plane([0.0; 3], [0.0, 0.0, 1.0], 0);
+        let mut g = Engine::new(
+            table(0.5, 0.5, None),
+            vec![floor],
+            2,
+            [0.0, 0.0, -9.81],
+            2e-5,
+            0.3 * R,
+        );
+        let mut id = 1;
+        for i in 0..8 {
+            for j in 0..8 {
+                for k in 0..8 {
+                    let jit =
+                        0.002 * crate::rng::uniform(3, crate::rng::Stream::Feed, id as u64, 0);
+                    let p = [
+                        0.021 * i as f64 + jit,
+                        0.021 * j as f64,
+                        R + 0.0205 * k as f64,
+                    ];
+                    g.add(id, 1, p, ZERO, R, mass(R));
+                    id += 1;
+                }
+            }
+        }
+        g.setup();
+        for _ in 0..6000 {
+            g.step();
+        }
+        g
+    };
+    let (mut a, mut b) = (make(), make());
+    let kill: Vec<bool> = a.p.id.iter().map(|id| id % 7 == 0).collect();
+    assert_eq!(
+        kill,
+        b.p.id.iter().map(|id| id % 7 == 0).collect::<Vec<_>>()
+    );
+    let builds = a.n_builds;
+    a.begin_step();
+    b.begin_step();
+    // The compaction itself: every surviving pair and wall slot keeps its history and touch
+    // flag under the same ids, and only pairs of survivors remain.
+    let (pairs0, walls0) = a.histories();
+    let dead: Vec<u32> = a.p.id.iter().copied().filter(|id| id % 7 == 0).collect();
+    for g in [&mut a, &mut b] {
+        g.remove(&kill);
+    }
+    let (pairs1, walls1) = a.histories();
+    let alive = |id: &u32| !dead.contains(id);
+    let want: Vec<_> = pairs0
+        .into_iter()
+        .filter(|p| alive(&p.0.0) && alive(&p.0.1))
+        .collect();
+    assert!(want.iter().filter(|p| p.2 && p.1 != ZERO).count() > 50);
+    assert_eq!(pairs1, want);
+    let want: Vec<_> = walls0.into_iter().filter(|w| alive(&w.0.0)).collect();
+    assert_eq!(walls1, want);
+    b.invalidate_lists();
+    a.end_step();
+    b.end_step();
+    assert_eq!(a.n_builds, builds, "the compacted lists were used");
+    assert_eq!(b.n_builds, builds + 1);
+    let rows = |g: &Engine| {
+        let mut r: Vec<(u32, u32, V3)> = g
+            .pair_rows()
+            .iter()
+            .map(|r| (g.p.id[r.i], g.p.id[r.j], r.force))
+            .collect();
+        r.sort_by_key(|r| (r.0, r.1));
+        r
+    };
+    let (ra, rb) = (rows(&a), rows(&b));
+    assert!(ra.len() > 150, "{}", ra.len());
+    assert_eq!(ra.len(), rb.len());
+    for (x, y) in ra.iter().zip(&rb) {
+        assert_eq!((x.0, x.1), (y.0, y.1));
+        let scale = norm(x.2).max(1e-12);
+        assert!(norm(sub(x.2, y.2)) < 1e-9 * scale, "{x:?} {y:?}");
+    }
+    let wa: Vec<_> = a
+        .wall_rows()
+        .iter()
+        .map(|r| (a.p.id[r.i], r.force))
+        .collect();
+    let wb: Vec<_> = b
+        .wall_rows()
+        .iter()
+        .map(|r| (b.p.id[r.i], r.force))
+        .collect();
+    assert_eq!(wa.len(), wb.len());
+    for (x, y) in wa.iter().zip(&wb) {
+        assert_eq!(x.0, y.0);
+        assert!(norm(sub(x.1, y.1)) < 1e-9 * norm(x.1).max(1e-12));
+    }
+}
