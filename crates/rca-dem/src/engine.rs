@@ -326,6 +326,13 @@ pub struct PhaseTimes {
     pub drift_s: f64,
 }
 
+/// A pair's (id of i, id of j), tangential history (m) and touch flag (tests).
+#[cfg(test)]
+pub(crate) type PairHistory = ((u32, u32), V3, bool);
+/// A wall slot's (particle id, wall) and tangential history, m (tests).
+#[cfg(test)]
+pub(crate) type WallHistory = ((u32, u32), V3);
+
 /// What follows the force computation, per particle.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Kick {
@@ -951,7 +958,7 @@ impl Engine {
     /// Every listed pair's history and touch flag by (id of i, id of j), and every wall slot's
     /// history by (id, wall), sorted (tests).
     #[cfg(test)]
-    pub(crate) fn histories(&self) -> (Vec<((u32, u32), V3, bool)>, Vec<((u32, u32), V3)>) {
+    pub(crate) fn histories(&self) -> (Vec<PairHistory>, Vec<WallHistory>) {
         let l = &self.lists;
         let id = &self.p.id;
         let mut pairs: Vec<_> = l
