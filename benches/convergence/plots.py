@@ -43,11 +43,22 @@ for r in rows:
         r[k] = float(r[k]) if r[k] not in ("", "inf", "nan") else None
 
 
-def level_stats(engine, mode, key="mean_mohm"):
-    """Per n_r: (n_r, mean over seeds, seed-to-seed sd, mean within-run sem, seeds, particles)."""
+STEADY = {}
+for _r in csv.DictReader(open(os.path.join(HERE, "steady.csv"))):
+    _t = float(_r["name"].rsplit("_t", 1)[1]) if "_t" in _r["name"] else 40.0
+    STEADY[(_r["engine"], float(_r["scale"]), _r["seed"], _t)] = _r["steady_ok"] == "True"
+
+
+def level_stats(engine, mode, key="mean_mohm", t=None):
+    """Per n_r (runs of T = t s; None: the longest T of each level): (n_r, mean over seeds,
+    seed-to-seed sd, mean within-run sem, seeds, particles)."""
+    longest = defaultdict(float)
+    for r in rows:
+        longest[r["n_r"]] = max(longest[r["n_r"]], float(r["simulated_s"]))
     by = defaultdict(list)
     for r in rows:
-        if r["engine"] == engine and r["mode"] == mode and r[key] is not None:
+        want = longest[r["n_r"]] if t is None else t
+        if r["engine"] == engine and r["mode"] == mode and r[key] is not None and float(r["simulated_s"]) == want:
             by[r["n_r"]].append(r)
     out = []
     for n_r in sorted(by):
@@ -164,20 +175,23 @@ def main():
     plt.close(fig)
 
     md.append("### Per level\n")
-    md.append("| engine | mode | n_r | particles | seeds | mean over connected frames, mΩ (seed sd) | "
+    md.append("| engine | mode | n_r | particles | T s | seeds | mean over connected frames, mΩ (seed sd) | "
               "1/mean conductance, mΩ (seed sd) | within-run sem, mΩ | open frames |")
-    md.append("|---|---|---|---|---|---|---|---|---|")
+    md.append("|---|---|---|---|---|---|---|---|---|---|")
     for engine in engines:
         for mode in PAPER:
             a = level_stats(engine, mode, "mean_mohm")
             b = {l[0]: l for l in level_stats(engine, mode, "mean_from_conductance_mohm")}
             for n_r, m, sd, sem, k, parts in a:
                 rs = [r for r in rows if r["engine"] == engine and r["mode"] == mode and r["n_r"] == n_r]
+                t_run = max(float(r["simulated_s"]) for r in rs)
+                rs = [r for r in rs if float(r["simulated_s"]) == t_run]
+                steady = sum(1 for r in rs if STEADY.get((engine, r["scale"], r["seed"], t_run)))
                 open_share = 1 - sum(r["connected_frames"] for r in rs) / sum(r["frames"] for r in rs)
                 g = b.get(n_r)
                 gtxt = f"{g[1]:.3g} ({g[2]:.2g})" if g else "—"
-                md.append(f"| {engine} | {mode} | {n_r:.2f} | {parts:.0f} | {k} | {m:.3g} ({sd:.2g}) | {gtxt} | "
-                          f"{sem:.2g} | {100 * open_share:.0f} % |")
+                md.append(f"| {engine} | {mode} | {n_r:.2f} | {parts:.0f} | {t_run:g} | {k} ({steady} steady) | "
+                          f"{m:.3g} ({sd:.2g}) | {gtxt} | {sem:.2g} | {100 * open_share:.0f} % |")
     md.append("")
     md.append("### Fit R = R∞ + a / n_r (1/mean conductance, levels with 2+ seeds, weights 1/seed-sem²)\n")
     md.append("| engine | mode | levels | R∞, mΩ | at n_r = 19, mΩ | paper, mΩ | χ²/dof |")
@@ -219,7 +233,7 @@ def main():
         runs = [r for r in rows if r["engine"] == "rca_dem" and r["mode"] == "electrode:base" and r["n_r"] == n_r]
         curves = []
         for r in runs:
-            name = f"rca_dem_s{r['scale']:g}_k{r['seed']}"
+            name = f"rca_dem_s{r['scale']:g}_k{r['seed']}_t{r['simulated_s']}"
             c = window_errors(name, "electrode:base", r["window_from_s"], r["window_to_s"])
             if c:
                 curves.append(c)
@@ -250,10 +264,13 @@ def main():
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    if not cost_rows:
+        ax.text(0.5, 0.5, "no run with a window yet", ha="center", transform=ax.transAxes)
     for k, target in enumerate((20, 10, 5)):
         ax.plot([c[0] for c in cost_rows], [c[6 + 2 * k] for c in cost_rows], "o-", label=f"{target} %")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    if cost_rows:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
     ax.set_xlabel("n_r")
     ax.set_ylabel("core-hours (rca dem, measured speed)")
     ax.set_title("One run's cost for a given error of its window mean")
