@@ -15,8 +15,8 @@
 //! has `τ_int = ½ (1 + φ)/(1 − φ)`. `τ_int` is not let below ½ (no more independent values
 //! than frames are claimed for an anticorrelated-looking short series).
 //!
-//! The estimate is flagged unreliable when the window condition is met nowhere up to `n/2`,
-//! or when `n < 50 τ_int`: then the series is too short for its own correlation time, and
+//! The estimate is flagged unreliable when the window condition is met nowhere up to `n/2`
+//! (or [`MAX_WINDOW`] frames), or when `n < 50 τ_int`: then the series is too short for its own correlation time, and
 //! `sem` is a lower bound rather than an estimate (Sokal: the relative error of `τ_int` is
 //! about `√(2(2M + 1)/n)`). The values are taken in row order; frames left out of the
 //! statistics (open circuits, failed frames) are simply skipped, which treats the remaining
@@ -26,6 +26,9 @@
 pub const WINDOW_FACTOR: f64 = 5.0;
 /// Series shorter than this many integrated autocorrelation times are flagged unreliable.
 pub const MIN_LENGTH_IN_TAU: f64 = 50.0;
+/// The longest window tried, in frames: beyond it (τ > 200 frames) the estimate is flagged
+/// unreliable, and the cost stays below 1000 n operations for any series.
+pub const MAX_WINDOW: usize = 1000;
 
 /// Standard error of the mean of a correlated series.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,7 +73,7 @@ pub fn mean_error(x: &[f64], sd: f64) -> Option<MeanError> {
     }
     let mut tau = 0.5;
     let mut found = false;
-    for m in 1..=n / 2 {
+    for m in 1..=(n / 2).min(MAX_WINDOW) {
         tau += c(m) / c0;
         if m as f64 >= WINDOW_FACTOR * tau {
             found = true;
