@@ -4,11 +4,13 @@
 # smaller scales) LIGGGHTS; T simulated seconds with a dump every second; both conduction
 # modes of every frame (`rca process --pair electrode:base --pair electrode:symmetry --long`).
 #
-# Per run: runs/NAME.csv (the per-frame resistances, committed), runs/NAME.log.csv (the
+# Per run (NAME = ENGINE_sSCALE_kSEEDSET_tT): runs/NAME.csv (the per-frame resistances,
+# committed), runs/NAME.log.csv (the
 # thermo rows: step, time, particles, consumed mass), then analyse.py appends its rows to
 # results.csv (one per engine, run and mode) and steady.csv (how the window start was found).
 # The dumps are deleted once processed. A run whose rows are in results.csv is skipped, so
-# the script resumes where it stopped; run it again to go on.
+# the script resumes where it stopped; run it again to go on. Runs of another T (longer runs
+# for the larger scales, which take longer to reach their steady state) are rows of their own.
 #
 # usage: benches/convergence/run.sh
 # env:   LEVELS ("12 9 6 4 3"), DEM_SEEDS ("1 2 3"), LIG_LEVELS ("12 9"), LIG_SEEDS ("1 2"),
@@ -37,7 +39,8 @@ RUNS="$HERE/runs"
 [ -x "$RCA" ] || { echo "no rca binary at $RCA (cargo build --release -p rca)" >&2; exit 1; }
 mkdir -p "$WORK" "$RUNS"
 
-done_before() { [ -f "$HERE/results.csv" ] && grep -q "^$1,$2,$DFAC,[^,]*,$3," "$HERE/results.csv"; }
+# done_before ENGINE SCALE SEEDSET: a row of results.csv for this run (and this T) exists
+done_before() { [ -f "$HERE/results.csv" ] && grep -q "^$1,$2,$DFAC,[^,]*,$3,[^,]*,$T," "$HERE/results.csv"; }
 
 # finish NAME ENGINE SCALE SEEDSET OUT GEN WALL THREADS
 finish() {
@@ -54,7 +57,7 @@ for s in $LEVELS; do
     gen="$WORK/gen_s$s"
     [ -f "$gen/scene.toml" ] || "$RCA" furnace --case base --scale "$s" --diameter-factor "$DFAC" --out "$gen" >/dev/null
     for k in $DEM_SEEDS; do
-        name="rca_dem_s${s}_k$k"
+        name="rca_dem_s${s}_k${k}_t$T"
         if done_before rca_dem "$s" "$k"; then echo "$name: done before"; continue; fi
         seed=$(python3 "$CASES" seeds "$k" | awk '{print $6}')
         out="$WORK/$name"; rm -rf "$out"
@@ -72,7 +75,7 @@ for s in $LIG_LEVELS; do
     [ -f "$gen/scene.toml" ] || "$RCA" furnace --case base --scale "$s" --diameter-factor "$DFAC" --out "$gen" >/dev/null
     make -s -C "$ROOT/liggghts_inputs/consume" liggghts_consume
     for k in $LIG_SEEDS; do
-        name="liggghts_s${s}_k$k"
+        name="liggghts_s${s}_k${k}_t$T"
         if done_before liggghts "$s" "$k"; then echo "$name: done before"; continue; fi
         read -r pf f1 f2 pdd seed _ < <(python3 "$CASES" seeds "$k")
         out="$WORK/$name"; rm -rf "$out"; mkdir -p "$out"
