@@ -432,43 +432,40 @@ fn same_bytes_for_one_two_and_three_threads() {
     assert_eq!(strip(&outs[0]), strip(&outs[1]));
 }
 
+/// Spheres of radius R on a grid 21 mm × 21 mm × 20.5 mm above a floor, jittered in x (seed
+/// `seed`), at rest: `n` = spheres along x, y, z; rolling friction `roll`.
+fn pile(n: [usize; 3], seed: u64, roll: Option<f64>) -> Engine {
+    let floor = plane([0.0; 3], [0.0, 0.0, 1.0], 0);
+    let mut g = Engine::new(
+        table(0.5, 0.5, roll),
+        vec![floor],
+        2,
+        [0.0, 0.0, -9.81],
+        2e-5,
+        0.3 * R,
+    );
+    let mut id = 1;
+    for i in 0..n[0] {
+        for j in 0..n[1] {
+            for k in 0..n[2] {
+                let jit = 0.002 * crate::rng::uniform(seed, crate::rng::Stream::Feed, id as u64, 0);
+                let p = [
+                    0.021 * i as f64 + jit,
+                    0.021 * j as f64,
+                    R + 0.0205 * k as f64,
+                ];
+                g.add(id, 1, p, ZERO, R, mass(R));
+                id += 1;
+            }
+        }
+    }
+    g
+}
+
 #[test]
 fn forces_do_not_depend_on_threads_in_a_dense_pile() {
     // A pile of 3000 spheres poured on a floor: positions after 2000 steps, bitwise.
-    let make = || {
-        let floor = plane([0.0; 3], [0.0, 0.0, 1.0], 0);
-        let mut g = Engine::new(
-            table(0.5, 0.5, Some(0.02)),
-            vec![floor],
-            2,
-            [0.0, 0.0, -9.81],
-            2e-5,
-            0.3 * R,
-        );
-        let mut id = 1;
-        for i in 0..15 {
-            for j in 0..15 {
-                for k in 0..14 {
-                    let jit =
-                        0.002 * crate::rng::uniform(1, crate::rng::Stream::Feed, id as u64, 0);
-                    g.add(
-                        id,
-                        1,
-                        [
-                            0.021 * i as f64 + jit,
-                            0.021 * j as f64,
-                            R + 0.0205 * k as f64,
-                        ],
-                        ZERO,
-                        R,
-                        mass(R),
-                    );
-                    id += 1;
-                }
-            }
-        }
-        g
-    };
+    let make = || pile([15, 15, 14], 1, Some(0.02));
     let run = |n| {
         with_threads(n, || {
             let mut g = make();
@@ -494,31 +491,7 @@ fn removal_compacts_the_lists_to_what_a_rebuild_gives() {
     // contacts, the same histories carried, forces equal to round-off (the order of the sums
     // follows the memory order, which the rebuild changes).
     let make = || {
-        let floor = plane([0.0; 3], [0.0, 0.0, 1.0], 0);
-        let mut g = Engine::new(
-            table(0.5, 0.5, None),
-            vec![floor],
-            2,
-            [0.0, 0.0, -9.81],
-            2e-5,
-            0.3 * R,
-        );
-        let mut id = 1;
-        for i in 0..8 {
-            for j in 0..8 {
-                for k in 0..8 {
-                    let jit =
-                        0.002 * crate::rng::uniform(3, crate::rng::Stream::Feed, id as u64, 0);
-                    let p = [
-                        0.021 * i as f64 + jit,
-                        0.021 * j as f64,
-                        R + 0.0205 * k as f64,
-                    ];
-                    g.add(id, 1, p, ZERO, R, mass(R));
-                    id += 1;
-                }
-            }
-        }
+        let mut g = pile([8, 8, 8], 3, None);
         g.setup();
         for _ in 0..6000 {
             g.step();
