@@ -52,9 +52,16 @@ for _r in csv.DictReader(open(os.path.join(HERE, "steady.csv"))):
 def level_stats(engine, mode, key="mean_mohm", t=None):
     """Per n_r (runs of T = t s; None: the longest T of each level): (n_r, mean over seeds,
     seed-to-seed sd, mean within-run sem, seeds, particles)."""
-    longest = defaultdict(float)
+    # Per level the longest run length with two or more seeds of this engine (else the
+    # longest): longer runs are the steadier ones.
+    seeds = defaultdict(set)
     for r in rows:
-        longest[r["n_r"]] = max(longest[r["n_r"]], float(r["simulated_s"]))
+        if r["engine"] == engine:
+            seeds[(r["n_r"], float(r["simulated_s"]))].add(r["seed"])
+    longest = defaultdict(float)
+    for (n_r, t_run), ks in seeds.items():
+        if len(ks) > 1 or not any(k[0] == n_r and len(v) > 1 for k, v in seeds.items()):
+            longest[n_r] = max(longest[n_r], t_run)
     by = defaultdict(list)
     for r in rows:
         want = longest[r["n_r"]] if t is None else t
@@ -184,7 +191,10 @@ def main():
             b = {l[0]: l for l in level_stats(engine, mode, "mean_from_conductance_mohm")}
             for n_r, m, sd, sem, k, parts in a:
                 rs = [r for r in rows if r["engine"] == engine and r["mode"] == mode and r["n_r"] == n_r]
-                t_run = max(float(r["simulated_s"]) for r in rs)
+                ts = defaultdict(set)
+                for r in rs:
+                    ts[float(r["simulated_s"])].add(r["seed"])
+                t_run = max((t for t, v in ts.items() if len(v) == k), default=max(ts))
                 rs = [r for r in rs if float(r["simulated_s"]) == t_run]
                 steady = sum(1 for r in rs if STEADY.get((engine, r["scale"], r["seed"], t_run)))
                 open_share = 1 - sum(r["connected_frames"] for r in rs) / sum(r["frames"] for r in rs)
