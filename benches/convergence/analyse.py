@@ -6,7 +6,7 @@ Window start: the first t0 of 10, 12, …, T/2 s after which (over [t0, T]) the 
 has no trend (slope within 2 standard errors of 0, or a drift under 1 % of the count), the
 consumption rate of the first and second halves agree within 25 %, and the electrode–bath
 conductance (open frames as 0 S) has no trend (slope within 2 standard errors). If no t0
-passes, t0 = T/2 and steady_ok = false. The statistics are rca summary's (--from t0)."""
+passes, t0 = T/2 and steady_ok = false. steady.csv holds the diagnostics of the t0 used. The statistics are rca summary's (--from t0)."""
 import argparse
 import csv
 import io
@@ -33,6 +33,7 @@ def main():
     p = argparse.ArgumentParser()
     for k in ["rca", "name", "engine", "scale", "dfac", "seed", "gen", "wall", "threads", "simulated", "runs", "out"]:
         p.add_argument("--" + k, required=True)
+    p.add_argument("--steady-only", action="store_true", help="print the steady.csv row, write nothing")
     a = p.parse_args()
     T = float(a.simulated)
     case = tomllib.load(open(os.path.join(a.gen, "case.toml"), "rb"))
@@ -74,15 +75,17 @@ def main():
                    particles_drift=f"{drift:.4f}", consumption_first_kg_s=f"{r1:.4g}",
                    consumption_second_kg_s=f"{r2:.4g}", conductance_slope_S_per_s=f"{bg:.4g}",
                    conductance_slope_se=f"{sg:.3g}", steady_ok=ok_n and ok_r and ok_g)
-        if steady is None or row["steady_ok"]:
-            steady = row
+        # The diagnostics written are those of the window used: the first that passes, or
+        # the last tried (T/2) if none does.
+        steady = row
         if row["steady_ok"]:
             break
         t0 += 2.0
-    if not steady["steady_ok"]:
-        steady["window_from_s"] = T / 2
     t0 = float(steady["window_from_s"])
 
+    if a.steady_only:
+        print(",".join(str(v) for v in steady.values()))
+        return
     out = subprocess.run([a.rca, "summary", os.path.join(a.runs, a.name + ".csv"), "--from", str(t0)],
                          check=True, capture_output=True, text=True).stdout
     summ = {(r["mode"], r["column"]): r for r in csv.DictReader(io.StringIO(out))}
