@@ -682,7 +682,7 @@ impl Engine {
     }
 
     /// Forces, then what `kick` asks of each particle right after its force is summed: the
-    /// final half-kick of this step (the arithmetic of [`integrate::final_`]) and maybe the
+    /// final half-kick of this step (`final_integrate` of [`integrate`]) and maybe the
     /// first half of the next (that of [`integrate::initial`]), in the same pass.
     fn forces(&mut self, update: bool, kick: Kick) {
         let integrate = kick != Kick::None;

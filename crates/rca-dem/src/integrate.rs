@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! initial_integrate:  v += dtf F/m;  x += dt v;  ω += dtf/(0.4 m r²) T
-//! final_integrate:    v += dtf F/m;  ω += dtf/(0.4 m r²) T
+//! final_integrate:    v += dtf F/m;  ω += dtf/(0.4 m r²) T   (in the engine's force pass)
 //! ```
 //!
 //! Units: m, m/s, rad/s, N, N m, kg, s.
@@ -55,32 +55,4 @@ pub fn initial(
             })
         })
         .reduce(|| false, |a, b| a || b)
-}
-
-/// Second half: kick velocity and spin with the new forces.
-pub fn final_(
-    dt: f64,
-    v: &mut [V3],
-    omega: &mut [V3],
-    f: &[V3],
-    t: &[V3],
-    radius: &[f64],
-    mass: &[f64],
-) {
-    let dtf = 0.5 * dt;
-    let dtfrotate = dtf / INERTIA;
-    v.par_iter_mut()
-        .zip(omega.par_iter_mut())
-        .enumerate()
-        .with_min_len(MIN_LEN)
-        .for_each(|(i, (v, w))| {
-            let dtfm = dtf / mass[i];
-            for k in 0..3 {
-                v[k] += dtfm * f[i][k];
-            }
-            let dtirotate = dtfrotate / (radius[i] * radius[i] * mass[i]);
-            for k in 0..3 {
-                w[k] += dtirotate * t[i][k];
-            }
-        });
 }
