@@ -6,7 +6,7 @@
 # Needs the Debian LIGGGHTS package (LIGGGHTS-PUBLIC 3.8.0):
 #   apt-get update && apt-get install -y --no-install-recommends liggghts liggghts-doc libliggghts-dev mpi-default-dev
 #
-# Usage: liggghts_inputs/small_bed/run.sh [small|tiny ...]   (default: both)
+# Usage: liggghts_inputs/small_bed/run.sh [small|tiny|vtk ...]   (default: small and tiny)
 set -euo pipefail
 
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -60,10 +60,10 @@ mesh = 0
 EOF
 }
 
-# run_case NAME NP NSETTLE DUMPEVERY NFRAMES ATOMFILE RCONT AX AY TIPZ RE SEGMENTS RINGS
+# run_case NAME NP NSETTLE DUMPEVERY NFRAMES ATOMFILE RCONT AX AY TIPZ RE SEGMENTS RINGS [VTK]
 run_case() {
     local name=$1 np=$2 nsettle=$3 every=$4 nframes=$5 atomfile=$6 rcont=$7
-    local ax=$8 ay=$9 tipz=${10} re=${11} seg=${12} rings=${13}
+    local ax=$8 ay=$9 tipz=${10} re=${11} seg=${12} rings=${13} vtk=${14:-0}
     local dir="$WORK/$name" dest="$ROOT/fixtures/liggghts_$name"
     mkdir -p "$dir/post"
     cp "$DECK" "$dir/in.small_bed"
@@ -79,7 +79,7 @@ run_case() {
         stdbuf -o0 liggghts -in in.small_bed -log log.small_bed \
             -var NP "$np" -var NSETTLE "$nsettle" -var DUMPEVERY "$every" -var NFRAMES "$nframes" \
             -var ATOMFILE "$atomfile" -var RCONT "$rcont" \
-            -var AX "$ax" -var AY "$ay" -var TIPZ "$tipz" -var RE "$re" >screen.txt 2>&1
+            -var AX "$ax" -var AY "$ay" -var TIPZ "$tipz" -var RE "$re" -var VTK "$vtk" >screen.txt 2>&1
         { set +x; } 2>/dev/null
         t1=$(date +%s.%N)
         echo "$name: liggghts wall time $(python3 -c "print('%.1f s' % ($t1 - $t0))")"
@@ -101,7 +101,10 @@ for c in "${cases[@]}"; do
         # 200 particles, 2 frames in one multi-frame file, smaller container and
         # electrode (so the thin bed still touches it), coarser 32 x 8 electrode mesh
         tiny) run_case tiny 200 50000 500 2 'atoms.liggghts' 0.045 0.005 0.0 0.02 0.015 32 8 ;;
-        *) echo "unknown case $c (small|tiny)" >&2; exit 2 ;;
+        # the tiny bed, one text file per frame, and the same frames in every VTK format
+        # LIGGGHTS writes (-var VTK 1)
+        vtk) run_case vtk 200 50000 500 2 'atoms_*.liggghts' 0.045 0.005 0.0 0.02 0.015 32 8 1 ;;
+        *) echo "unknown case $c (small|tiny|vtk)" >&2; exit 2 ;;
     esac
 done
 du -b "$ROOT"/fixtures/liggghts_* | tail -n +1

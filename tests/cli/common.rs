@@ -146,13 +146,22 @@ pub fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// Copies a fixture directory into a scratch directory.
+/// Copies a fixture directory (and its subdirectories) into a scratch directory.
 pub fn copy_fixture(name: &str) -> tempfile::TempDir {
-    let dir = tempfile::tempdir().unwrap();
-    for e in std::fs::read_dir(fixture(name)).unwrap() {
-        let e = e.unwrap();
-        std::fs::copy(e.path(), dir.path().join(e.file_name())).unwrap();
+    fn copy(from: &Path, to: &Path) {
+        for e in std::fs::read_dir(from).unwrap() {
+            let e = e.unwrap();
+            let dest = to.join(e.file_name());
+            if e.file_type().unwrap().is_dir() {
+                std::fs::create_dir(&dest).unwrap();
+                copy(&e.path(), &dest);
+            } else {
+                std::fs::copy(e.path(), dest).unwrap();
+            }
+        }
     }
+    let dir = tempfile::tempdir().unwrap();
+    copy(&fixture(name), dir.path());
     dir
 }
 

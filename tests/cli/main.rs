@@ -16,3 +16,4 @@ mod random_packing;
 mod reliability;
 mod report;
 mod vtk;
+mod vtk_input;

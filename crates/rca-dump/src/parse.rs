@@ -186,6 +186,13 @@ pub struct WallFrame {
 }
 
 fn header_of(raw: &RawFrame, want: DumpKind) -> Result<Header, DumpError> {
+    if raw.format == crate::FrameFormat::Vtk {
+        return Err(DumpError::syntax(
+            &raw.path,
+            1,
+            "a VTK particle file where a contact dump (dump local) was expected; rca reads contacts from `dump local` text files",
+        ));
+    }
     let h = parse_header(&raw.bytes, &raw.path, raw.first_line)?;
     if h.kind != want {
         let (w, g) = match want {
@@ -427,6 +434,9 @@ impl AtomRows {
 ///
 /// Checks: column count on every row, finite numbers, radius > 0, unique ids.
 pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
+    if raw.format == crate::FrameFormat::Vtk {
+        return crate::vtk::atoms(raw);
+    }
     let h = header_of(raw, DumpKind::Atoms)?;
     let cols = AtomColumns::find(&h.columns)
         .map_err(|m| DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, m))?;
@@ -822,6 +832,7 @@ mod tests {
             timestep: 0,
             bytes: text.as_bytes().to_vec(),
             last_in_file: last,
+            format: crate::FrameFormat::Text,
         }
     }
 

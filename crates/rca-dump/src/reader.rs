@@ -23,6 +23,18 @@ pub struct RawFrame {
     pub bytes: Vec<u8>,
     /// True if no frame follows in the same file.
     pub last_in_file: bool,
+    /// What the bytes are.
+    pub format: FrameFormat,
+}
+
+/// The form of a frame's bytes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FrameFormat {
+    /// LIGGGHTS text (`ITEM: TIMESTEP` …).
+    #[default]
+    Text,
+    /// A whole VTK file (legacy or XML) of particles; the timestep is from the file name.
+    Vtk,
 }
 
 impl RawFrame {
@@ -33,9 +45,22 @@ impl RawFrame {
         self.last_in_file && !self.bytes.ends_with(b"\n")
     }
 
-    /// The frame's parsed header (timestep, kind, row count, box, columns).
+    /// The frame's parsed header (timestep, kind, row count, box, columns; for a VTK file,
+    /// its point arrays are read to know them).
     pub fn header(&self) -> Result<crate::Header, DumpError> {
-        crate::header::parse_header(&self.bytes, &self.path, self.first_line)
+        match self.format {
+            FrameFormat::Text => {
+                crate::header::parse_header(&self.bytes, &self.path, self.first_line)
+            }
+            FrameFormat::Vtk => crate::vtk::header(self),
+        }
+    }
+
+    /// Whether the frame holds its positions in single precision (VTK `Float32` points:
+    /// about 7 significant digits, so overlaps are known to about 1e-7 of the coordinates).
+    pub fn single_precision(&self) -> bool {
+        self.format == FrameFormat::Vtk
+            && crate::vtk::read_points(&self.bytes, &self.path).is_ok_and(|p| p.xyz_f32)
     }
 }
 
@@ -219,6 +244,19 @@ impl FrameReader {
         while self.buf.len() - self.start < MARKER.len() && !self.eof {
             self.fill()?;
         }
+        if self.line == 1 && !self.buf[self.start..].starts_with(MARKER) {
+            match crate::vtk::sniff(&self.buf[self.start..]) {
+                crate::vtk::Sniffed::Particles => return self.vtk_frame().map(Some),
+                crate::vtk::Sniffed::Other => {
+                    return Err(DumpError::syntax(
+                        &self.path,
+                        1,
+                        "a VTK file without particles (LIGGGHTS' bounding-box file, or another dataset): not a frame",
+                    ));
+                }
+                crate::vtk::Sniffed::NotVtk => {}
+            }
+        }
         if !self.buf[self.start..].starts_with(MARKER) {
             let end = memchr::memchr(b'\n', &self.buf[self.start..])
                 .map_or(self.buf.len(), |e| self.start + e);
@@ -269,7 +307,27 @@ impl FrameReader {
             timestep,
             bytes,
             last_in_file,
+            format: FrameFormat::Text,
         }))
+    }
+
+    /// The whole file as one VTK frame, its timestep from the file name.
+    fn vtk_frame(&mut self) -> Result<RawFrame, DumpError> {
+        while !self.eof {
+            self.fill()?;
+        }
+        let (timestep, _) = crate::vtk::timestep_from_name(&self.path)?;
+        let mut bytes = std::mem::take(&mut self.buf);
+        bytes.drain(..self.start);
+        self.start = 0;
+        Ok(RawFrame {
+            path: self.path.clone(),
+            first_line: 1,
+            timestep,
+            bytes,
+            last_in_file: true,
+            format: FrameFormat::Vtk,
+        })
     }
 }
 

@@ -19,16 +19,63 @@ pub fn sniff_header(path: &Path) -> Result<Option<Header>, DumpError> {
             path: path.to_path_buf(),
             source,
         })?;
+    match crate::vtk::sniff(head.trim_ascii_start()) {
+        crate::vtk::Sniffed::Particles => {
+            let mut r = FrameReader::open(path)?;
+            return Ok(match r.next() {
+                Some(Ok(f)) => f.header().ok(),
+                _ => None,
+            });
+        }
+        crate::vtk::Sniffed::Other => return Ok(None),
+        crate::vtk::Sniffed::NotVtk => {}
+    }
     if !head.starts_with(b"ITEM: TIMESTEP") {
         return Ok(None);
     }
     Ok(parse_header(&head, path, 1).ok())
 }
 
+/// What the first bytes of `path` say about VTK.
+fn sniff_vtk(path: &Path) -> Result<crate::vtk::Sniffed, DumpError> {
+    let mut head = Vec::with_capacity(4096);
+    open_maybe_gz(path)?
+        .take(4096)
+        .read_to_end(&mut head)
+        .map_err(|source| DumpError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    Ok(crate::vtk::sniff(head.trim_ascii_start()))
+}
+
+/// A note for the user when `path` is a VTK file whose positions are single precision
+/// (`Float32` points), `None` otherwise.
+pub fn precision_note(path: &Path) -> Option<String> {
+    if sniff_vtk(path).ok()? != crate::vtk::Sniffed::Particles {
+        return None;
+    }
+    let mut r = FrameReader::open(path).ok()?;
+    let f = r.next()?.ok()?;
+    f.single_precision().then(|| {
+        format!(
+            "{}: the VTK file holds positions as 32-bit floats (about 7 significant digits), (legacy ASCII files print 6): overlaps taken from the contact dumps the scene names do not depend on them, but overlaps computed from these positions are known to about 1e-7 of the coordinates; for full precision dump the atoms as text (`dump custom … x y z radius` with `dump_modify format` %.17g) or name a pair contact dump",
+            path.display()
+        )
+    })
+}
+
 /// The timestep of the first frame of `path`; `None` for an empty file. Only the first two
 /// lines are read, so a frame cut short later in its header still gets a place in the series
 /// (and is reported as truncated when parsed).
 fn first_timestep(path: &Path) -> Result<Option<u64>, DumpError> {
+    match sniff_vtk(path)? {
+        crate::vtk::Sniffed::Particles => {
+            return crate::vtk::timestep_from_name(path).map(|t| Some(t.0));
+        }
+        crate::vtk::Sniffed::Other => return Ok(None),
+        crate::vtk::Sniffed::NotVtk => {}
+    }
     let mut head = Vec::with_capacity(256);
     open_maybe_gz(path)?
         .take(256)
@@ -86,6 +133,9 @@ pub struct DumpSeries {
     first: Vec<u64>,
     /// Files left out because they hold no frame.
     empty: Vec<PathBuf>,
+    /// VTK files without particles left out (LIGGGHTS' bounding-box companions, which a
+    /// glob like `atoms_*.vtk` also matches).
+    companions: Vec<PathBuf>,
     next_file: usize,
     reader: Option<FrameReader>,
     ahead: Option<RawFrame>,
@@ -105,16 +155,31 @@ impl DumpSeries {
     pub fn open(files: Vec<PathBuf>) -> Result<Self, DumpError> {
         let mut keyed = Vec::with_capacity(files.len());
         let mut empty = Vec::new();
+        let mut companions = Vec::new();
         for f in files {
+            if sniff_vtk(&f)? == crate::vtk::Sniffed::Other {
+                companions.push(f);
+                continue;
+            }
             match first_timestep(&f)? {
                 Some(t) => keyed.push((t, f)),
                 None => empty.push(f),
             }
         }
+        if keyed.is_empty()
+            && let Some(c) = companions.first()
+        {
+            return Err(DumpError::syntax(
+                c,
+                1,
+                "a VTK file without particles (LIGGGHTS' bounding-box companion, or another dataset): name the particle files (the dump's own, e.g. atoms_*.vtp)",
+            ));
+        }
         keyed.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
         Ok(DumpSeries {
             first: keyed.iter().map(|(t, _)| *t).collect(),
             empty,
+            companions,
             files: keyed.into_iter().map(|(_, f)| f).collect(),
             next_file: 0,
             reader: None,
@@ -156,6 +221,11 @@ impl DumpSeries {
     /// Files left out because they are empty (or blank).
     pub fn empty_files(&self) -> &[PathBuf] {
         &self.empty
+    }
+
+    /// VTK files without particles that were left out (bounding boxes).
+    pub fn companion_files(&self) -> &[PathBuf] {
+        &self.companions
     }
 
     /// Files in the order they are read.

@@ -171,8 +171,10 @@ pub fn inspect_file(path: &Path) -> Result<String, ProcessError> {
     let mut last_step = 0u64;
     let (mut min_rows, mut max_rows) = (usize::MAX, 0usize);
     let mut columns_change = None;
+    let mut vtk = false;
     for f in FrameReader::open(path)? {
         let f = f?;
+        vtk |= f.format == rca_dump::FrameFormat::Vtk;
         let h = f.header()?;
         frames += 1;
         last_step = h.timestep;
@@ -192,6 +194,9 @@ pub fn inspect_file(path: &Path) -> Result<String, ProcessError> {
         return Ok(out);
     };
     let kind = match h.kind {
+        DumpKind::Atoms if vtk => {
+            "VTK particle file (timestep from the file name, box from its bounding-box companion or the particles)"
+        }
         DumpKind::Atoms => "atom dump (dump custom)",
         DumpKind::Local => "local dump (contacts)",
     };

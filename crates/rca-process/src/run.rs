@@ -285,6 +285,13 @@ pub fn run(
             f.display()
         )));
     }
+    if let Some(note) = atoms
+        .files()
+        .first()
+        .and_then(|f| rca_dump::precision_note(f))
+    {
+        on_event(RunEvent::Warning(note));
+    }
     if let Some(after) = opts.after {
         atoms.skip_through(after);
     }
