@@ -66,6 +66,10 @@ def main():
     # A frame still being written: 4 rows announced, 2 and a half present.
     half = cut(small[0], 3, announce=4)
     write("atom_dump", "truncated", half[: len(half) - 120])
+    # VTK particle files as LIGGGHTS writes them (the same reader entry points take them).
+    vtk = FIX / "liggghts_vtk"
+    for name in ["legacy_binary_50000.vtk", "xml_zlib_50000.vtp", "xml_lz4_50000.vtu"]:
+        write("atom_dump", "vtk_" + name.replace(".", "_"), (vtk / name).read_bytes())
 
     # local_dump: keyword line, then dump local.
     pairs = frames(FIX / "liggghts_small" / "pairs.local")

@@ -37,6 +37,18 @@ impl<'a> Cur<'a> {
         None
     }
 
+    /// Consumes the next non-blank line if `f` accepts it.
+    fn take_line_if(&mut self, f: impl Fn(&str) -> bool) -> bool {
+        let save = (self.pos, self.line);
+        match self.line() {
+            Some(l) if f(l) => true,
+            _ => {
+                (self.pos, self.line) = save;
+                false
+            }
+        }
+    }
+
     /// `n` values of type `t` (whitespace-separated text, or raw big-endian bytes).
     fn values(&mut self, n: usize, t: Scalar, what: &str) -> Result<Vec<f64>, DumpError> {
         let mut out = Vec::with_capacity(n);
@@ -73,6 +85,17 @@ impl<'a> Cur<'a> {
             )));
         }
         Ok(out)
+    }
+}
+
+/// Keeps an array if it is point data (cell data is read past and dropped).
+fn keep(out: &mut Points, point_data: bool, name: String, ncomp: usize, values: Vec<f64>) {
+    if point_data {
+        out.arrays.push(Array {
+            name,
+            ncomp,
+            values,
+        });
     }
 }
 
@@ -216,17 +239,9 @@ pub(super) fn read(b: &[u8], path: &Path) -> Result<Points, DumpError> {
                     let ntup = num(&c, a.next(), "the tuples of a field array")?;
                     let s = ty(&c, a.next())?;
                     let values = c.values(ncomp * ntup, s, &name)?;
-                    if in_point_data {
-                        out.arrays.push(Array {
-                            name,
-                            ncomp,
-                            values,
-                        });
-                    }
-                    let save = (c.pos, c.line);
-                    match c.line() {
-                        Some("METADATA") => skip_metadata(&mut c),
-                        _ => (c.pos, c.line) = save,
+                    keep(&mut out, in_point_data, name, ncomp, values);
+                    if c.take_line_if(|l| l == "METADATA") {
+                        skip_metadata(&mut c);
                     }
                 }
             }
@@ -239,21 +254,11 @@ pub(super) fn read(b: &[u8], path: &Path) -> Result<Points, DumpError> {
                     3
                 };
                 if key == "SCALARS" {
-                    let save = (c.pos, c.line);
-                    match c.line() {
-                        Some(l) if l.starts_with("LOOKUP_TABLE") => {}
-                        _ => (c.pos, c.line) = save,
-                    }
+                    c.take_line_if(|l| l.starts_with("LOOKUP_TABLE"));
                 }
                 let n = n_points.unwrap_or(0);
                 let values = c.values(ncomp * n, s, &name)?;
-                if in_point_data {
-                    out.arrays.push(Array {
-                        name,
-                        ncomp,
-                        values,
-                    });
-                }
+                keep(&mut out, in_point_data, name, ncomp, values);
             }
             other => {
                 return Err(c.err(format!(
