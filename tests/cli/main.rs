@@ -12,6 +12,7 @@ mod extreme;
 mod liggghts;
 mod liggghts_fix;
 mod modes;
+mod periodic;
 mod random_packing;
 mod reliability;
 mod report;

@@ -48,6 +48,23 @@ fn a_bad_frame_costs_its_own_row_only() {
     let status: Vec<&str> = rows.iter().map(|r| r["status"].as_str()).collect();
     assert_eq!(status, ["ok", "error", "ok"]);
     assert_eq!(rows[1]["timestep"], "50500");
+    // `--quiet` hides warnings and the progress bar, never why a row is an error row.
+    let q = run(&[
+        "process",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "--quiet",
+    ]);
+    assert_eq!(q.code, 1, "{}", q.stderr);
+    assert!(
+        q.stderr.contains("error: ") && q.stderr.contains("atoms_50500.liggghts:20: expected x"),
+        "{}",
+        q.stderr
+    );
+    assert!(q.stderr.contains("1 failed"), "{}", q.stderr);
     assert_eq!(rows[1]["resistance_ohm"], "");
     // The good frames are those of a clean run.
     let clean = run(&[

@@ -4,6 +4,9 @@
 //! row indices to consider; knows nothing of files, materials or conductances. Pair search is
 //! O(n) with a cell list whose cell is the largest diameter in the subset.
 
+mod periodic;
+
+pub use periodic::{PeriodicAxis, find_pairs_periodic, minimum_image};
 use rca_scene::Geometry;
 
 /// Two touching particles (row indices, `i < j`) and their overlap in m.

@@ -9,7 +9,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use rca_contacts::{SurfaceContact, deepest_per_particle, find_pairs, find_surface_contacts};
+use rca_contacts::{
+    PeriodicAxis, SurfaceContact, deepest_per_particle, find_pairs_periodic, find_surface_contacts,
+};
 use rca_dump::{
     AtomFrame, LocalLayout, PairFrame, RawFrame, WallFrame, parse_atoms, parse_pairs, parse_walls,
 };
@@ -204,7 +206,20 @@ fn periodic_lengths(atoms: &AtomFrame) -> Result<[Option<f64>; 3], ProcessError>
     Ok(out)
 }
 
-/// Conductive–conductive contacts `(i, j, δ_sim)` from the pair dump or from geometry.
+/// The periodic axes of the box (`pp` boundary flags) with their bounds.
+fn periodic_axes(atoms: &AtomFrame) -> Result<[Option<PeriodicAxis>; 3], ProcessError> {
+    let len = periodic_lengths(atoms)?;
+    let b = &atoms.box_bounds;
+    Ok([0, 1, 2].map(|k| {
+        len[k].map(|len| PeriodicAxis {
+            lo: b.bounds[k][0],
+            len,
+        })
+    }))
+}
+
+/// Conductive–conductive contacts `(i, j, δ_sim)` from the pair dump or from geometry (nearest
+/// images in a periodic box).
 fn pair_contacts(
     scene: &Scene,
     atoms: &AtomFrame,
@@ -214,19 +229,10 @@ fn pair_contacts(
 ) -> Result<Vec<(u32, u32, f64)>, ProcessError> {
     let periodic = periodic_lengths(atoms)?;
     let Some(p) = pairs else {
-        if periodic.iter().any(Option::is_some) {
-            return Err(frame_err(
-                atoms,
-                format!(
-                    "the box is periodic ({}); the geometric contact search does not wrap around periodic boundaries, so name the pair contact dump in [dump] pair_contacts",
-                    atoms.box_bounds.flags.join(" ")
-                ),
-            ));
-        }
-        return Ok(find_pairs(&atoms.pos, &atoms.radius, conductive)
-            .into_iter()
-            .map(|c| (c.i, c.j, c.delta))
-            .collect());
+        let axes = periodic_axes(atoms)?;
+        let found = find_pairs_periodic(&atoms.pos, &atoms.radius, conductive, &axes)
+            .map_err(|m| frame_err(atoms, m))?;
+        return Ok(found.into_iter().map(|c| (c.i, c.j, c.delta)).collect());
     };
     let where_ = |k: usize| format!("{}:{}", p.path.display(), p.data_line + k);
     let lookup = |k: usize, id: u64| {

@@ -90,6 +90,9 @@ pub enum RunEvent {
     },
     /// Something the user should know; the run goes on.
     Warning(String),
+    /// Why a frame's rows are `status=error` (the run goes on); front ends show it even when
+    /// told to be quiet.
+    FrameError(String),
     /// The last frame was skipped as still being written (truncated, or its dump ends
     /// without a newline), or a dump file has no frame yet; when following a run, it is read
     /// again on the next poll.
@@ -371,7 +374,7 @@ pub fn run(
                 {
                     // One bad frame costs its own row only: say what is wrong and go on.
                     let timestep = input.atoms.timestep;
-                    on_event(RunEvent::Warning(format!(
+                    on_event(RunEvent::FrameError(format!(
                         "{e}; frame written as status=error"
                     )));
                     let time_s = scene

@@ -72,7 +72,8 @@ pub struct RunArgs {
     /// Add per-stage seconds (parse, contacts, graph, solve) to each row.
     #[arg(long)]
     timings: bool,
-    /// No progress bar and no warnings on stderr.
+    /// No progress bar and no warnings on stderr (errors are still said: why a frame's row
+    /// is `status=error`, and what stops the run).
     #[arg(long, short)]
     quiet: bool,
     /// Linear solver: sparse Cholesky, conjugate gradients, or Cholesky unless the factor
@@ -431,6 +432,11 @@ fn execute(
                 }
             }
         }
+        // Never hidden: an error row without its reason is a silent failure.
+        RunEvent::FrameError(w) => match &bar {
+            Some(b) => b.println(format!("error: {w}")),
+            None => eprintln!("error: {w}"),
+        },
     };
 
     #[cfg(feature = "mpi")]
@@ -564,7 +570,7 @@ fn follow(
 }
 
 fn outcome(summary: RunSummary, quiet: bool) -> Result<ExitCode> {
-    if !quiet && (summary.skipped > 0 || summary.failed > 0 || summary.interrupted) {
+    if summary.failed > 0 || (!quiet && (summary.skipped > 0 || summary.interrupted)) {
         eprintln!(
             "{} rows written, {} frame(s) skipped, {} failed{}",
             summary.rows,

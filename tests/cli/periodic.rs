@@ -1,0 +1,111 @@
+//! A box periodic in x and y, compressed by `fix deform`: the committed output of a real
+//! Debian LIGGGHTS 3.8 run (fixtures/liggghts_periodic, `liggghts_inputs/periodic/run.sh`).
+
+use std::collections::BTreeSet;
+
+use rca_contacts::{PeriodicAxis, find_pairs_periodic};
+use rca_dump::{FrameReader, LocalLayout, LocalSource, parse_atoms, parse_pairs};
+
+use crate::common::*;
+
+#[test]
+fn minimum_image_contacts_equal_liggghts_pair_list_in_a_deforming_periodic_box() {
+    let dir = fixture("liggghts_periodic");
+    let layout = LocalLayout::from_keywords(
+        LocalSource::Pair,
+        &["pos", "id", "force", "contactArea", "delta"],
+    )
+    .unwrap();
+    let pair_frames: Vec<_> = FrameReader::open(&dir.join("pairs.local"))
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    let mut across = 0;
+    for step in [40000u64, 42000, 44000] {
+        let raw = FrameReader::open(&dir.join(format!("atoms_{step}.liggghts")))
+            .unwrap()
+            .next()
+            .unwrap()
+            .unwrap();
+        let atoms = parse_atoms(&raw).unwrap();
+        assert_eq!(atoms.box_bounds.flags, ["pp", "pp", "ff"]);
+        let b = atoms.box_bounds.bounds;
+        let per = [0, 1, 2].map(|k| {
+            (k < 2).then_some(PeriodicAxis {
+                lo: b[k][0],
+                len: b[k][1] - b[k][0],
+            })
+        });
+        let all: Vec<u32> = (0..atoms.ids.len() as u32).collect();
+        let found = find_pairs_periodic(&atoms.pos, &atoms.radius, &all, &per).unwrap();
+        let ours: BTreeSet<(u64, u64)> = found
+            .iter()
+            .map(|c| {
+                let (a, b) = (atoms.ids[c.i as usize], atoms.ids[c.j as usize]);
+                (a.min(b), a.max(b))
+            })
+            .collect();
+        let raw_pairs = pair_frames.iter().find(|f| f.timestep == step).unwrap();
+        let pairs = parse_pairs(raw_pairs, &layout).unwrap();
+        let theirs: BTreeSet<(u64, u64)> = pairs
+            .id_i
+            .iter()
+            .zip(&pairs.id_j)
+            .map(|(&a, &b)| (a.min(b), a.max(b)))
+            .collect();
+        assert!(theirs.len() > 500, "{step}: {}", theirs.len());
+        assert_eq!(
+            ours, theirs,
+            "{step}: geometric and LIGGGHTS contact sets differ"
+        );
+        // Contacts across the periodic faces are in both.
+        for c in &found {
+            let (pi, pj) = (atoms.pos[c.i as usize], atoms.pos[c.j as usize]);
+            if (0..2).any(|k| (pi[k] - pj[k]).abs() > 0.5 * (b[k][1] - b[k][0])) {
+                across += 1;
+            }
+        }
+    }
+    assert!(across > 30, "contacts across the periodic faces: {across}");
+}
+
+#[test]
+fn periodic_box_from_the_pair_dump_or_from_positions_gives_the_same_network() {
+    // The pair dump passes the consistency check at the default tolerance in every frame,
+    // also while the box deforms; without it the contacts come from the nearest images and
+    // the network is the same. Under `fix deform … remap x` the dumped positions are remapped
+    // after the step's forces, so their overlaps differ from the dumped ones by one step's
+    // strain: R agrees to round-off before the compression and to 1e-3 during it.
+    let dir = fixture("liggghts_periodic");
+    let with = |d: &std::path::Path| {
+        let arg = d.to_string_lossy().into_owned();
+        let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        r.rows()
+    };
+    let dumped = with(&dir);
+    let tmp = copy_fixture("liggghts_periodic");
+    let scene = tmp.path().join("scene.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let kept: String = text
+        .lines()
+        .filter(|l| !l.starts_with("pair_"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&scene, kept).unwrap();
+    let geometric = with(tmp.path());
+    assert_eq!(dumped.len(), 3);
+    for (k, (a, b)) in dumped.iter().zip(&geometric).enumerate() {
+        assert_eq!(a["status"], "ok");
+        for col in ["n_contacts", "n_cathode", "n_anode", "n_network"] {
+            assert_eq!(a[col], b[col], "{col} at {}", a["timestep"]);
+        }
+        let (ra, rb) = (num(a, "resistance_ohm"), num(b, "resistance_ohm"));
+        let tol = if k == 0 { 1e-12 } else { 1e-3 };
+        assert!(
+            (ra - rb).abs() <= tol * ra,
+            "{}: {ra} vs {rb}",
+            a["timestep"]
+        );
+    }
+}
