@@ -109,3 +109,23 @@ fn periodic_box_from_the_pair_dump_or_from_positions_gives_the_same_network() {
         );
     }
 }
+
+#[test]
+fn scaled_coordinates_give_the_same_resistance() {
+    // The same frames dumped as `id type xs ys zs radius` (%.17g): positions back from the
+    // box edges, within a few ulps of the `x y z` dump.
+    let dir = fixture("liggghts_periodic");
+    let go = |glob: &str| {
+        let arg = dir.join(glob).to_string_lossy().into_owned();
+        let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        r.rows()
+    };
+    let (plain, scaled) = (go("atoms_*.liggghts"), go("scaled_*.liggghts"));
+    assert_eq!(plain.len(), 3);
+    for (a, b) in plain.iter().zip(&scaled) {
+        assert_eq!(a["n_contacts"], b["n_contacts"]);
+        let (ra, rb) = (num(a, "resistance_ohm"), num(b, "resistance_ohm"));
+        assert!((ra - rb).abs() <= 1e-12 * ra, "{ra} vs {rb}");
+    }
+}

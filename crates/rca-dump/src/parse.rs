@@ -24,6 +24,8 @@ pub struct AtomColumns {
     pub radius: usize,
     /// The size column is a diameter.
     pub is_diameter: bool,
+    /// The positions are scaled (`xs ys zs` or `xsu ysu zsu`: fractions of the box edges).
+    pub scaled: bool,
 }
 
 impl AtomColumns {
@@ -42,10 +44,18 @@ impl AtomColumns {
         let id = need(&["id"])?;
         let kind = need(&["type"])?;
         let pos = [
-            need(&["x", "xu"])?,
-            need(&["y", "yu"])?,
-            need(&["z", "zu"])?,
+            need(&["x", "xu", "xs", "xsu"])?,
+            need(&["y", "yu", "ys", "ysu"])?,
+            need(&["z", "zu", "zs", "zsu"])?,
         ];
+        let is_scaled = |k: usize| columns[pos[k]].contains('s');
+        let scaled = is_scaled(0);
+        if (1..3).any(|k| is_scaled(k) != scaled) {
+            return Err(format!(
+                "the dump mixes scaled and unscaled positions ({} {} {}); use x y z, xu yu zu, xs ys zs or xsu ysu zsu",
+                columns[pos[0]], columns[pos[1]], columns[pos[2]]
+            ));
+        }
         let (radius, is_diameter) = match (at(&["radius"]), at(&["diameter"])) {
             (Some(r), _) => (r, false),
             (None, Some(d)) => (d, true),
@@ -63,7 +73,30 @@ impl AtomColumns {
             pos,
             radius,
             is_diameter,
+            scaled,
         })
+    }
+}
+
+/// Positions from scaled coordinates (fractions of the box edge vectors) as LAMMPS'
+/// `Domain::lamda2x` computes them: `x = lx·xs + xy·ys + xz·zs + xlo`, `y = ly·ys + yz·zs +
+/// ylo`, `z = lz·zs + zlo`. A triclinic dump's BOX BOUNDS are the bounding box of the tilted
+/// cell, so the cell's own bounds come first (`xlo = xlo_bound − min(0, xy, xz, xy + xz)`, …).
+pub(crate) fn unscale(pos: &mut [[f64; 3]], b: &BoxBounds) {
+    let [xy, xz, yz] = b.tilt.unwrap_or([0.0; 3]);
+    let [[xlb, xhb], [ylb, yhb], [zlo, zhi]] = b.bounds;
+    let xlo = xlb - 0.0f64.min(xy).min(xz).min(xy + xz);
+    let xhi = xhb - 0.0f64.max(xy).max(xz).max(xy + xz);
+    let ylo = ylb - 0.0f64.min(yz);
+    let yhi = yhb - 0.0f64.max(yz);
+    let (lx, ly, lz) = (xhi - xlo, yhi - ylo, zhi - zlo);
+    for p in pos {
+        let [a, b, c] = *p;
+        *p = [
+            lx * a + xy * b + xz * c + xlo,
+            ly * b + yz * c + ylo,
+            lz * c + zlo,
+        ];
     }
 }
 
@@ -488,9 +521,12 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
     let AtomRows {
         ids,
         types,
-        pos,
+        mut pos,
         radius,
     } = rows;
+    if cols.scaled {
+        unscale(&mut pos, &h.box_bounds);
+    }
     finish_atoms(raw, &h, ids, types, pos, radius)
 }
 
@@ -1151,5 +1187,69 @@ mod tests {
         );
         let e = parse_atoms(&raw(text, true)).unwrap_err().to_string();
         assert!(e.contains("expected a dump custom of atoms"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod scaled_tests {
+    use super::*;
+
+    fn raw(text: &str) -> RawFrame {
+        RawFrame {
+            path: Arc::new(PathBuf::from("t.dump")),
+            first_line: 1,
+            timestep: 0,
+            bytes: text.as_bytes().to_vec(),
+            last_in_file: true,
+            format: crate::FrameFormat::Text,
+        }
+    }
+
+    #[test]
+    fn scaled_positions_in_orthogonal_and_triclinic_boxes() {
+        let pts = [
+            [0.01, 0.02, 0.03],
+            [-0.004, 0.055, 0.09],
+            [0.049, -0.001, 0.0],
+        ];
+        for (tilt, cols) in [
+            ([0.0, 0.0, 0.0], "xs ys zs"),
+            ([0.012, -0.007, 0.005], "xsu ysu zsu"),
+        ] {
+            let [xy, xz, yz] = tilt;
+            let (xlo, xhi, ylo, yhi, zlo, zhi) = (-0.01, 0.05, 0.0, 0.06, 0.0, 0.1);
+            let bounds = if tilt == [0.0; 3] {
+                format!("ITEM: BOX BOUNDS pp pp ff\n{xlo} {xhi}\n{ylo} {yhi}\n{zlo} {zhi}\n")
+            } else {
+                let lo = xlo + 0.0f64.min(xy).min(xz).min(xy + xz);
+                let hi = xhi + 0.0f64.max(xy).max(xz).max(xy + xz);
+                format!(
+                    "ITEM: BOX BOUNDS xy xz yz pp pp ff\n{lo} {hi} {xy}\n{} {} {xz}\n{zlo} {zhi} {yz}\n",
+                    ylo + 0.0f64.min(yz),
+                    yhi + 0.0f64.max(yz)
+                )
+            };
+            let mut text = format!(
+                "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n3\n{bounds}ITEM: ATOMS id type {cols} radius\n"
+            );
+            for (k, p) in pts.iter().enumerate() {
+                let zs = (p[2] - zlo) / (zhi - zlo);
+                let ys = (p[1] - ylo - yz * zs) / (yhi - ylo);
+                let xs = (p[0] - xlo - xy * ys - xz * zs) / (xhi - xlo);
+                text += &format!("{} 1 {xs:.17e} {ys:.17e} {zs:.17e} 0.005\n", k + 1);
+            }
+            let f = parse_atoms(&raw(&text)).unwrap();
+            for (got, want) in f.pos.iter().zip(&pts) {
+                for k in 0..3 {
+                    assert!(
+                        (got[k] - want[k]).abs() < 1e-16,
+                        "{cols}: {got:?} vs {want:?}"
+                    );
+                }
+            }
+        }
+        let mixed = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n0\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id type xs y zs radius\n";
+        let e = parse_atoms(&raw(mixed)).unwrap_err().to_string();
+        assert!(e.contains("mixes scaled"), "{e}");
     }
 }
