@@ -262,7 +262,7 @@ fn scene_mistakes() {
     let r = fail(dir.path(), "electrode", "base");
     assert!(
         r.stderr.contains(
-            "pairs.local:9: the dump has 14 columns but the scene's pair_keywords give 8"
+            "pairs.local:9: the dump names compute column 14 but the scene's pair_keywords give 8 columns"
         ),
         "{}",
         r.stderr

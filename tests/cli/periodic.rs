@@ -129,3 +129,47 @@ fn scaled_coordinates_give_the_same_resistance() {
         assert!((ra - rb).abs() <= 1e-12 * ra, "{ra} vs {rb}");
     }
 }
+
+#[test]
+fn a_pair_dump_of_three_compute_columns_in_its_own_order_gives_the_same_network() {
+    // `dump local … c_pgl[14] c_pgl[7] c_pgl[8]`: the overlap and the ids only, read through
+    // the header's column names with the scene's keywords for the whole compute.
+    let full = fixture("liggghts_periodic");
+    let go = |d: &std::path::Path| {
+        let arg = d.to_string_lossy().into_owned();
+        let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        r.rows()
+    };
+    let want = go(&full);
+    let tmp = copy_fixture("liggghts_periodic");
+    let scene = tmp.path().join("scene.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(
+        &scene,
+        text.replace("\"pairs.local\"", "\"pairs_ids_delta.local\""),
+    )
+    .unwrap();
+    let got = go(tmp.path());
+    assert_eq!(got.len(), want.len());
+    for (a, b) in got.iter().zip(&want) {
+        assert_eq!(a["n_contacts"], b["n_contacts"]);
+        assert_eq!(
+            a["resistance_ohm"], b["resistance_ohm"],
+            "same overlaps, same bits"
+        );
+    }
+    // Without the ids, the message says which columns are missing.
+    let f = tmp.path().join("pairs_ids_delta.local");
+    let t = std::fs::read_to_string(&f).unwrap();
+    std::fs::write(&f, t.replace("c_pgl[7] c_pgl[8]", "c_pgl[1] c_pgl[2]")).unwrap();
+    let arg = tmp.path().to_string_lossy().into_owned();
+    let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
+    assert_ne!(r.code, 0);
+    assert!(
+        r.stderr
+            .contains("but not the two particle ids (compute columns 7 and 8"),
+        "{}",
+        r.stderr
+    );
+}

@@ -130,9 +130,104 @@ impl LocalLayout {
     }
 }
 
+impl LocalLayout {
+    /// The layout of a dump that holds only some of the compute's columns, in any order:
+    /// `cols[k]` is the 0-based compute column of the dump's column `k` (from the header's
+    /// `c_ID[n]` names). The ids must be among them; the overlap and the positions are used
+    /// when present (the positions only as their whole block of six, in order).
+    pub fn select(&self, cols: &[usize]) -> Result<LocalLayout, String> {
+        if let Some(&c) = cols.iter().find(|&&c| c >= self.width) {
+            return Err(format!(
+                "column {} of the compute is beyond the {} columns its keywords give",
+                c + 1,
+                self.width
+            ));
+        }
+        let at = |c: usize| cols.iter().position(|&x| x == c);
+        let (Some(a), Some(b)) = (at(self.ids[0]), at(self.ids[1])) else {
+            let what = match self.source {
+                LocalSource::Pair => "the two particle ids",
+                LocalSource::Wall => "the mesh id and the particle id",
+            };
+            return Err(format!(
+                "the dump holds compute columns {} but not {what} (compute columns {} and {} with these keywords); add them to the dump local command",
+                cols.iter()
+                    .map(|c| (c + 1).to_string())
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                self.ids[0] + 1,
+                self.ids[1] + 1
+            ));
+        };
+        let wall = self.source == LocalSource::Wall;
+        let base = self.pos.map(|p| if wall { p - 3 } else { p });
+        let pos = base.and_then(|b| {
+            let s = at(b)?;
+            (0..6)
+                .all(|k| at(b + k) == Some(s + k))
+                .then_some(if wall { s + 3 } else { s })
+        });
+        Ok(LocalLayout {
+            source: self.source,
+            width: cols.len(),
+            ids: [a, b],
+            delta: self.delta.and_then(at),
+            pos,
+        })
+    }
+}
+
+/// The 0-based compute columns of a local dump's header when every column is `c_ID[n]` of one
+/// compute, `None` otherwise.
+pub(crate) fn compute_columns(names: &[String]) -> Option<Vec<usize>> {
+    let mut id = None;
+    let mut out = Vec::with_capacity(names.len());
+    for n in names {
+        let rest = n.strip_prefix("c_")?;
+        let (name, k) = rest.strip_suffix(']')?.split_once('[')?;
+        if *id.get_or_insert(name) != name {
+            return None;
+        }
+        let k: usize = k.parse().ok()?;
+        out.push(k.checked_sub(1)?);
+    }
+    (!out.is_empty()).then_some(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_subset_of_the_columns_in_any_order() {
+        let full = LocalLayout::from_keywords(
+            LocalSource::Pair,
+            &["pos", "id", "force", "contactArea", "delta"],
+        )
+        .unwrap();
+        let names: Vec<String> = ["c_pgl[8]", "c_pgl[7]", "c_pgl[14]"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        let cols = compute_columns(&names).unwrap();
+        let l = full.select(&cols).unwrap();
+        assert_eq!((l.width, l.ids, l.delta, l.pos), (3, [1, 0], Some(2), None));
+        // The identity selection is the layout itself.
+        assert_eq!(full.select(&(0..14).collect::<Vec<_>>()).unwrap(), full);
+        // Without the ids: said so.
+        let e = full.select(&[0, 13]).unwrap_err();
+        assert!(e.contains("particle ids") && e.contains("7 and 8"), "{e}");
+        assert!(full.select(&[6, 7, 20]).unwrap_err().contains("beyond"));
+        let mixed: Vec<String> = ["c_pgl[7]", "c_other[8]"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        assert_eq!(compute_columns(&mixed), None);
+        let walls = LocalLayout::from_keywords(LocalSource::Wall, &["pos", "id", "delta"]).unwrap();
+        // Contact point and particle centre, mesh id, particle id (no triangle id, no delta).
+        let w = walls.select(&[0, 1, 2, 3, 4, 5, 6, 8]).unwrap();
+        assert_eq!((w.width, w.ids, w.pos, w.delta), (8, [6, 7], Some(3), None));
+    }
 
     #[test]
     fn measured_layouts() {

@@ -631,11 +631,33 @@ fn parse_local(
     want_pos: bool,
 ) -> Result<LocalRows, DumpError> {
     let h = header_of(raw, DumpKind::Local)?;
+    // A dump of some of the compute's columns (`c_ID[n]` names in the header) in any order.
+    let selected;
+    let what = match layout.source {
+        LocalSource::Pair => "pair_keywords",
+        LocalSource::Wall => "wall_keywords",
+    };
+    let layout = match crate::layout::compute_columns(&h.columns) {
+        Some(cols) if cols.iter().any(|&c| c >= layout.width) => {
+            return Err(DumpError::syntax(
+                &raw.path,
+                raw.first_line + h.header_lines - 1,
+                format!(
+                    "the dump names compute column {} but the scene's {what} give {} columns; list the keywords the deck passed to the compute",
+                    cols.iter().max().map_or(0, |c| c + 1),
+                    layout.width
+                ),
+            ));
+        }
+        Some(cols) if cols.iter().copied().ne(0..layout.width) => {
+            selected = layout.select(&cols).map_err(|m| {
+                DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, m)
+            })?;
+            &selected
+        }
+        _ => layout,
+    };
     if h.columns.len() != layout.width {
-        let what = match layout.source {
-            LocalSource::Pair => "pair_keywords",
-            LocalSource::Wall => "wall_keywords",
-        };
         return Err(DumpError::syntax(
             &raw.path,
             raw.first_line + h.header_lines - 1,
@@ -1182,7 +1204,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("14 columns but the scene's pair_keywords give 4"),
+            e.contains("compute column 14 but the scene's pair_keywords give 4 columns"),
             "{e}"
         );
         let e = parse_atoms(&raw(text, true)).unwrap_err().to_string();
