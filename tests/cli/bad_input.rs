@@ -310,3 +310,31 @@ fn a_run_stopped_by_a_bad_frame_says_nothing_of_the_frames_after_it() {
     assert!(bad < skipped, "{}", r.stderr);
     assert_eq!(r.stdout.lines().count(), 2, "{}", r.stdout);
 }
+
+#[test]
+fn timesteps_that_restart_in_one_file_are_named_as_such() {
+    // The two frames of the tiny fixture's multi-frame file, in reverse order (what
+    // `reset_timestep` after a minimisation leaves): the frame before the restart is written,
+    // the message speaks of one file, and `rca inspect` reports the restart.
+    let tmp = copy_fixture("liggghts_tiny");
+    let f = tmp.path().join("atoms.liggghts");
+    let t = std::fs::read_to_string(&f).unwrap();
+    let second = t[10..].find("ITEM: TIMESTEP").unwrap() + 10;
+    std::fs::write(&f, format!("{}{}", &t[second..], &t[..second])).unwrap();
+    let d = tmp.path().to_str().unwrap();
+    let r = run(&["process", d, "--cathode", "electrode", "--anode", "base"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert_eq!(r.rows().len(), 1);
+    assert!(
+        r.stderr
+            .contains("earlier in the same file: the timesteps restart"),
+        "{}",
+        r.stderr
+    );
+    let r = run(&["inspect", f.to_str().unwrap()]);
+    assert!(
+        r.stdout.contains("problem: the timesteps restart at line"),
+        "{}",
+        r.stdout
+    );
+}

@@ -272,18 +272,24 @@ impl DumpSeries {
         if let Some((t, p)) = &self.last
             && cur.timestep <= *t
         {
-            {
-                self.done = true;
-                return Err(DumpError::Frame {
-                    path: cur.path.to_path_buf(),
-                    timestep: cur.timestep,
-                    msg: format!(
-                        "frame (line {}) does not come after timestep {t} of {}; frames must have increasing timesteps across files",
-                        cur.first_line,
-                        p.display()
-                    ),
-                });
-            }
+            self.done = true;
+            let msg = if p.as_path() == cur.path.as_path() {
+                format!(
+                    "frame (line {}) does not come after timestep {t} earlier in the same file: the timesteps restart (reset_timestep, or a run appended to an old file?); rca needs increasing timesteps, so split the file where they restart or dump each run to files of its own",
+                    cur.first_line
+                )
+            } else {
+                format!(
+                    "frame (line {}) does not come after timestep {t} of {}; frames must have increasing timesteps across files",
+                    cur.first_line,
+                    p.display()
+                )
+            };
+            return Err(DumpError::Frame {
+                path: cur.path.to_path_buf(),
+                timestep: cur.timestep,
+                msg,
+            });
         }
         self.last = Some((cur.timestep, cur.path.to_path_buf()));
         match self.pull() {

@@ -172,9 +172,14 @@ pub fn inspect_file(path: &Path) -> Result<String, ProcessError> {
     let (mut min_rows, mut max_rows) = (usize::MAX, 0usize);
     let mut columns_change = None;
     let mut vtk = false;
+    // Frames whose timestep does not come after the one before: (line, timestep, previous).
+    let mut restarts: Vec<(usize, u64, u64)> = Vec::new();
     for f in FrameReader::open(path)? {
         let f = f?;
         vtk |= f.format == rca_dump::FrameFormat::Vtk;
+        if frames > 0 && f.timestep <= last_step {
+            restarts.push((f.first_line, f.timestep, last_step));
+        }
         let h = f.header()?;
         frames += 1;
         last_step = h.timestep;
@@ -205,6 +210,15 @@ pub fn inspect_file(path: &Path) -> Result<String, ProcessError> {
         "  {kind}, {frames} frame(s), timesteps {}..{last_step}",
         h.timestep
     );
+    for (line, t, before) in restarts.iter().take(5) {
+        let _ = writeln!(
+            out,
+            "  problem: the timesteps restart at line {line}: {t} after {before} (rca process needs increasing timesteps; split the file there)"
+        );
+    }
+    if restarts.len() > 5 {
+        let _ = writeln!(out, "  ({} restarts in all)", restarts.len());
+    }
     let _ = writeln!(
         out,
         "  rows per frame: {}",
