@@ -20,7 +20,8 @@ fuzz_target!(|data: &[u8]| {
             assert_eq!(f.timestep, raw.timestep);
             for (k, &id) in f.ids.iter().enumerate() {
                 assert_eq!(f.index.get(id), Some(k), "index of id {id}");
-                assert!(f.radius[k] > 0.0 && f.radius[k].is_finite());
+                // Without a radius column the radii are NaN, for the caller to set.
+                assert!(!f.radius_from_dump || (f.radius[k] > 0.0 && f.radius[k].is_finite()));
                 assert!(f.pos[k].iter().all(|c| c.is_finite()));
             }
         }

@@ -173,3 +173,42 @@ fn a_pair_dump_of_three_compute_columns_in_its_own_order_gives_the_same_network(
         r.stderr
     );
 }
+
+#[test]
+fn a_dump_without_radius_takes_it_from_the_materials() {
+    // `dump custom … id type xs ys zs` (the columns of LAMMPS' `dump atom`): the radius per
+    // type comes from `radius` in the scene's materials, and the result is the full dump's.
+    let want = {
+        let d = fixture("liggghts_periodic").to_string_lossy().into_owned();
+        run(&["process", &d, "--cathode", "base", "--anode", "top"]).rows()
+    };
+    let tmp = copy_fixture("liggghts_periodic");
+    let scene = tmp.path().join("scene.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let arg = tmp
+        .path()
+        .join("no_radius_*.liggghts")
+        .to_string_lossy()
+        .into_owned();
+    let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("no radius column, and materials.ore (type 2) gives no `radius` (m)"),
+        "{}",
+        r.stderr
+    );
+    let with_radius = text
+        .replace("types = [1]\n", "types = [1]\nradius = 0.005\n")
+        .replace("types = [2]\n", "types = [2]\nradius = 0.006\n");
+    std::fs::write(&scene, with_radius).unwrap();
+    let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let got = r.rows();
+    assert_eq!(got.len(), want.len());
+    for (a, b) in got.iter().zip(&want) {
+        assert_eq!(a["n_contacts"], b["n_contacts"]);
+        let (ra, rb) = (num(a, "resistance_ohm"), num(b, "resistance_ohm"));
+        assert!((ra - rb).abs() <= 1e-12 * rb, "{ra} vs {rb}");
+    }
+}

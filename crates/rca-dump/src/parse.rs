@@ -20,8 +20,9 @@ pub struct AtomColumns {
     pub kind: usize,
     /// `x y z` (or `xu yu zu`).
     pub pos: [usize; 3],
-    /// `radius`, or `diameter` when `is_diameter`.
-    pub radius: usize,
+    /// `radius`, or `diameter` when `is_diameter`; `None` when the dump has neither (`dump
+    /// atom`): the radii are then NaN for the caller to set ([`AtomFrame::radius_from_dump`]).
+    pub radius: Option<usize>,
     /// The size column is a diameter.
     pub is_diameter: bool,
     /// The positions are scaled (`xs ys zs` or `xsu ysu zsu`: fractions of the box edges).
@@ -57,14 +58,9 @@ impl AtomColumns {
             ));
         }
         let (radius, is_diameter) = match (at(&["radius"]), at(&["diameter"])) {
-            (Some(r), _) => (r, false),
-            (None, Some(d)) => (d, true),
-            (None, None) => {
-                return Err(format!(
-                    "the dump has no `radius` (or `diameter`) column (columns: {}); rca needs id, type, x, y, z and radius",
-                    columns.join(" ")
-                ));
-            }
+            (Some(r), _) => (Some(r), false),
+            (None, Some(d)) => (Some(d), true),
+            (None, None) => (None, false),
         };
         Ok(AtomColumns {
             width: columns.len(),
@@ -176,8 +172,11 @@ pub struct AtomFrame {
     pub types: Vec<u32>,
     /// Centres in m.
     pub pos: Vec<[f64; 3]>,
-    /// Radii in m.
+    /// Radii in m (NaN when not `radius_from_dump`).
     pub radius: Vec<f64>,
+    /// The dump has a radius (or diameter) column. When it has none (`dump atom`), `radius`
+    /// is NaN and the caller must set it (rca-process takes the scene's per-material radius).
+    pub radius_from_dump: bool,
     /// id → row.
     pub index: IdIndex,
 }
@@ -475,21 +474,19 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
         .map_err(|m| DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, m))?;
     let scale = if cols.is_diameter { 0.5 } else { 1.0 };
     // The fast path's plan: what to do with each column up to the last needed one.
-    let needed = [
-        cols.id,
-        cols.kind,
-        cols.pos[0],
-        cols.pos[1],
-        cols.pos[2],
-        cols.radius,
-    ];
+    let needed: Vec<usize> = [cols.id, cols.kind, cols.pos[0], cols.pos[1], cols.pos[2]]
+        .into_iter()
+        .chain(cols.radius)
+        .collect();
     let mut plan = vec![Column::Skip; needed.iter().max().map_or(0, |&m| m + 1)];
     plan[cols.id] = Column::Int(0);
     plan[cols.kind] = Column::Int(1);
     for k in 0..3 {
         plan[cols.pos[k]] = Column::Float(k);
     }
-    plan[cols.radius] = Column::Float(3);
+    if let Some(rc) = cols.radius {
+        plan[rc] = Column::Float(3);
+    }
     // Two roles in one column (a header naming a column twice) leave the slow path alone.
     let distinct = plan.iter().filter(|c| **c != Column::Skip).count() == needed.len();
     // One plain row, converted; `None` sends the row to the full checks.
@@ -497,11 +494,22 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
         if !distinct {
             return None;
         }
-        let ([id, ty], [x, y, z, r]) = scan_row::<2, 4>(line, &plan, cols.width)?;
-        let r = r * scale;
-        // What the slow path would report goes to it.
+        let (id, ty, p, r) = match cols.radius {
+            Some(_) => {
+                let ([id, ty], [x, y, z, r]) = scan_row::<2, 4>(line, &plan, cols.width)?;
+                // What the slow path would report goes to it.
+                if !(r * scale > 0.0) {
+                    return None;
+                }
+                (id, ty, [x, y, z], r * scale)
+            }
+            None => {
+                let ([id, ty], [x, y, z]) = scan_row::<2, 3>(line, &plan, cols.width)?;
+                (id, ty, [x, y, z], f64::NAN)
+            }
+        };
         let ty = u32::try_from(ty).ok()?;
-        (r > 0.0).then_some((id, ty, [x, y, z], r))
+        Some((id, ty, p, r))
     };
     let fast = |rows: &mut AtomRows, line: &[u8]| match row(line) {
         Some((id, ty, p, r)) => {
@@ -527,7 +535,9 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
     if cols.scaled {
         unscale(&mut pos, &h.box_bounds);
     }
-    finish_atoms(raw, &h, ids, types, pos, radius)
+    let mut f = finish_atoms(raw, &h, ids, types, pos, radius)?;
+    f.radius_from_dump = cols.radius.is_some();
+    Ok(f)
 }
 
 /// The sequential parse of an atom frame's rows: the fast path, and the full checks for the
@@ -570,9 +580,11 @@ fn parse_atom_rows(
             p[k] = parse_f64(t[cols.pos[k]])
                 .ok_or_else(|| bad_number(raw, line, name, t[cols.pos[k]]))?;
         }
-        let r = parse_f64(t[cols.radius])
-            .ok_or_else(|| bad_number(raw, line, "the radius", t[cols.radius]))?
-            * scale;
+        let Some(rc) = cols.radius else {
+            rows.push(id, ty, p, f64::NAN);
+            return Ok(());
+        };
+        let r = parse_f64(t[rc]).ok_or_else(|| bad_number(raw, line, "the radius", t[rc]))? * scale;
         if r <= 0.0 {
             return Err(DumpError::syntax(
                 &raw.path,
@@ -614,6 +626,7 @@ fn finish_atoms(
         types,
         pos,
         radius,
+        radius_from_dump: true,
         index,
     })
 }

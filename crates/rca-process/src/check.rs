@@ -62,12 +62,14 @@ pub fn check_first_frame(
         walls: first_local(&inputs.walls)?,
         atoms: raw,
     };
+    let type_radius = crate::frame::type_radii(scene);
     let cfg = FrameConfig {
         pair_layout: inputs.pairs.as_ref().map(|(_, l)| l),
         wall_layout: inputs.walls.as_ref().map(|(_, l)| l),
         solve: rca_solver::SolveOptions::default(),
         cache: None,
         fields: false,
+        type_radius: &type_radius,
     };
     let parsed = parse_frame(&cfg, &input)?;
     let atoms = &parsed.atoms;

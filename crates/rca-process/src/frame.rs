@@ -81,6 +81,19 @@ pub struct FrameConfig<'a> {
     pub cache: Option<&'a SymbolicCache>,
     /// Also compute each mode's [`Field`] (a second, unpruned solve).
     pub fields: bool,
+    /// Radius (m) per atom type from the scene's materials, for atom dumps without a radius
+    /// column; `(type, radius, material name)`.
+    pub type_radius: &'a [(u32, Option<f64>, String)],
+}
+
+/// `(type, radius, material)` of every type the scene's materials name, for
+/// [`FrameConfig::type_radius`].
+pub fn type_radii(scene: &Scene) -> Vec<(u32, Option<f64>, String)> {
+    scene
+        .materials
+        .iter()
+        .flat_map(|m| m.types.iter().map(|&t| (t, m.radius, m.name.clone())))
+        .collect()
 }
 
 /// The raw frames of one timestep.
@@ -118,7 +131,10 @@ fn frame_err(atoms: &AtomFrame, msg: String) -> ProcessError {
 /// Parses the dumps of one timestep.
 pub fn parse_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<ParsedFrame, ProcessError> {
     let t0 = Instant::now();
-    let atoms = parse_atoms(&input.atoms)?;
+    let mut atoms = parse_atoms(&input.atoms)?;
+    if !atoms.radius_from_dump {
+        radii_from_scene(&mut atoms, cfg.type_radius)?;
+    }
     let pairs = match (&input.pairs, cfg.pair_layout) {
         (Some(r), Some(l)) => Some(parse_pairs(r, l)?),
         _ => None,
@@ -133,6 +149,39 @@ pub fn parse_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<ParsedFr
         walls,
         parse_s: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// The radii of a dump without a radius column, from the materials of the particles' types.
+fn radii_from_scene(
+    atoms: &mut AtomFrame,
+    types: &[(u32, Option<f64>, String)],
+) -> Result<(), ProcessError> {
+    for k in 0..atoms.ids.len() {
+        let t = atoms.types[k];
+        let r = match types.iter().find(|e| e.0 == t) {
+            Some((_, Some(r), _)) => *r,
+            Some((_, None, name)) => {
+                return Err(frame_err(
+                    atoms,
+                    format!(
+                        "the atom dump has no radius column, and materials.{name} (type {t}) gives no `radius` (m); add one, or dump the radius"
+                    ),
+                ));
+            }
+            None => {
+                return Err(frame_err(
+                    atoms,
+                    format!(
+                        "the atom dump has no radius column, and atom type {t} (particle {}) is in no material",
+                        atoms.ids[k]
+                    ),
+                ));
+            }
+        };
+        atoms.radius[k] = r;
+    }
+    atoms.radius_from_dump = true;
+    Ok(())
 }
 
 /// Contacts of a frame for one set of conductive materials.

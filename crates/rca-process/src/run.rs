@@ -212,12 +212,14 @@ pub fn run(
         ));
     }
     let cache = rca_solver::SymbolicCache::new();
+    let type_radius = crate::frame::type_radii(scene);
     let cfg = FrameConfig {
         pair_layout: inputs.pairs.as_ref().map(|(_, l)| l),
         wall_layout: inputs.walls.as_ref().map(|(_, l)| l),
         solve: opts.solve,
         cache: Some(&cache),
         fields: opts.vtk.is_some(),
+        type_radius: &type_radius,
     };
     let mode_names: Vec<String> = opts.modes.iter().map(Mode::name).collect();
     let vtk = opts

@@ -76,6 +76,7 @@ pub(crate) struct RawElastic {
 pub(crate) struct RawMaterial {
     pub types: Vec<u32>,
     pub conductivity: Option<f64>,
+    pub radius: Option<f64>,
     pub youngs_modulus: Option<f64>,
     pub poisson_ratio: Option<f64>,
     pub sim_youngs_modulus: Option<f64>,

@@ -34,6 +34,9 @@ pub struct Material {
     pub types: Vec<u32>,
     /// Electrical conductivity in S/m; `None` = insulator.
     pub conductivity: Option<f64>,
+    /// Particle radius in m, for atom dumps without a radius column (`dump atom`); `None` =
+    /// the dump must give it.
+    pub radius: Option<f64>,
     /// Moduli the DEM used, if known.
     pub sim: Option<ElasticProps>,
     /// Real moduli (default: the DEM's, i.e. no correction).
@@ -257,10 +260,15 @@ impl Scene {
                 m.youngs_modulus,
                 m.poisson_ratio,
             )?;
+            let radius = m
+                .radius
+                .map(|r| positive(path, &format!("{table}.radius"), r))
+                .transpose()?;
             materials.push(Material {
                 name: name.clone(),
                 types: m.types.clone(),
                 conductivity,
+                radius,
                 sim,
                 real,
             });

@@ -371,6 +371,7 @@ pub(crate) fn atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
         types,
         pos: p.xyz,
         radius,
+        radius_from_dump: true,
         index,
     })
 }
