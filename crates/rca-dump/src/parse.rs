@@ -497,11 +497,12 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
         let (id, ty, p, r) = match cols.radius {
             Some(_) => {
                 let ([id, ty], [x, y, z, r]) = scan_row::<2, 4>(line, &plan, cols.width)?;
-                // What the slow path would report goes to it.
-                if !(r * scale > 0.0) {
+                // What the slow path would report (a radius ≤ 0, or NaN) goes to it.
+                let r = r * scale;
+                if r.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                     return None;
                 }
-                (id, ty, [x, y, z], r * scale)
+                (id, ty, [x, y, z], r)
             }
             None => {
                 let ([id, ty], [x, y, z]) = scan_row::<2, 3>(line, &plan, cols.width)?;
