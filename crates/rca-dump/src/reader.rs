@@ -258,6 +258,17 @@ impl FrameReader {
             }
         }
         if !self.buf[self.start..].starts_with(MARKER) {
+            if self.line == 1
+                && let Some(what) = other_format(&self.buf[self.start..])
+            {
+                return Err(DumpError::syntax(
+                    &self.path,
+                    1,
+                    format!(
+                        "{what}, not a LIGGGHTS dump; rca reads `dump custom` and `dump local` text (plain or gzip) and VTK particle files"
+                    ),
+                ));
+            }
             let end = memchr::memchr(b'\n', &self.buf[self.start..])
                 .map_or(self.buf.len(), |e| self.start + e);
             let found = String::from_utf8_lossy(&self.buf[self.start..end.min(self.start + 80)])
@@ -329,6 +340,26 @@ impl FrameReader {
             format: FrameFormat::Vtk,
         })
     }
+}
+
+/// What a file that is not a dump is, from its first bytes, when that is recognisable.
+pub(crate) fn other_format(head: &[u8]) -> Option<&'static str> {
+    let text = String::from_utf8_lossy(&head[..head.len().min(512)]);
+    Some(if head.starts_with(b"\x89HDF\r\n\x1a\n") {
+        "an HDF5 file (LAMMPS `dump h5md`?)"
+    } else if head.starts_with(b"CDF\x01") || head.starts_with(b"CDF\x02") {
+        "a netCDF file (LAMMPS `dump netcdf`?)"
+    } else if head.starts_with(b"solid") && text.contains("facet") {
+        "an ASCII STL mesh"
+    } else if text.trim_start().starts_with("<?xml") || text.trim_start().starts_with('<') {
+        "an XML file that is not a VTK particle file"
+    } else if head.iter().take(512).any(|&c| c == 0) {
+        "a binary file (LAMMPS `dump_modify binary yes` dumps are not read; write text)"
+    } else if text.starts_with("LAMMPS") || text.contains(" atoms\n") && text.contains("xlo xhi") {
+        "a LAMMPS data file (write_data), not a dump"
+    } else {
+        return None;
+    })
 }
 
 /// The integer on the line after `ITEM: TIMESTEP`.
@@ -470,5 +501,33 @@ mod tests {
             e.ends_with(":2: expected `ITEM: TIMESTEP` at the start of a frame, found \"hello\""),
             "{e}"
         );
+    }
+
+    #[test]
+    fn files_of_other_formats_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        for (bytes, want) in [
+            (&b"\x89HDF\r\n\x1a\n\0\0"[..], "an HDF5 file"),
+            (&b"CDF\x01\0\0\0"[..], "a netCDF file"),
+            (
+                &b"solid floor\n facet normal 0 0 1\n"[..],
+                "an ASCII STL mesh",
+            ),
+            (&b"\x01\0\0\0\0\0\0\0\x05\0"[..], "a binary file"),
+            (
+                &b"<?xml version=\"1.0\"?>\n<svg/>\n"[..],
+                "an XML file that is not a VTK",
+            ),
+        ] {
+            let p = dir.path().join("x_1");
+            std::fs::write(&p, bytes).unwrap();
+            let e = FrameReader::open(&p)
+                .unwrap()
+                .next()
+                .unwrap()
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want) && e.contains("not a LIGGGHTS dump"), "{e}");
+        }
     }
 }

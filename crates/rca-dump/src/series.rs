@@ -97,11 +97,13 @@ fn first_timestep(path: &Path) -> Result<Option<u64>, DumpError> {
         .split(|&c| c == b'\n')
         .skip_while(|l| l.trim_ascii().is_empty());
     if lines.next().map(|l| l.trim_ascii_end()) != Some(&b"ITEM: TIMESTEP"[..]) {
-        return Err(DumpError::syntax(
-            path,
-            1,
-            "not a LIGGGHTS dump: expected `ITEM: TIMESTEP`",
-        ));
+        let msg = match crate::reader::other_format(&head) {
+            Some(what) => format!(
+                "{what}, not a LIGGGHTS dump; rca reads `dump custom` and `dump local` text (plain or gzip) and VTK particle files"
+            ),
+            None => "not a LIGGGHTS dump: expected `ITEM: TIMESTEP`".to_string(),
+        };
+        return Err(DumpError::syntax(path, 1, msg));
     }
     let step = lines
         .next()
