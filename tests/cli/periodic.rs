@@ -212,3 +212,26 @@ fn a_dump_without_radius_takes_it_from_the_materials() {
         assert!((ra - rb).abs() <= 1e-12 * rb, "{ra} vs {rb}");
     }
 }
+
+#[test]
+fn pair_contacts_from_dump_local_gran_vtk_give_the_text_dumps_network() {
+    // `dump local/gran/vtk … pgl` (zlib-compressed XML: a line per contact with the cell
+    // arrays id1, id2 and delta) in place of the text `dump local`: the same bits.
+    let go = |d: &std::path::Path| {
+        let arg = d.to_string_lossy().into_owned();
+        let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        r.rows()
+    };
+    let want = go(&fixture("liggghts_periodic"));
+    let tmp = copy_fixture("liggghts_periodic");
+    let scene = tmp.path().join("scene.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(&scene, text.replace("\"pairs.local\"", "\"pairs_*.vtp\"")).unwrap();
+    let got = go(tmp.path());
+    assert_eq!(got.len(), 3);
+    for (a, b) in got.iter().zip(&want) {
+        assert_eq!(a["n_contacts"], b["n_contacts"]);
+        assert_eq!(a["resistance_ohm"], b["resistance_ohm"]);
+    }
+}

@@ -222,7 +222,7 @@ fn header_of(raw: &RawFrame, want: DumpKind) -> Result<Header, DumpError> {
         return Err(DumpError::syntax(
             &raw.path,
             1,
-            "a VTK particle file where a contact dump (dump local) was expected; rca reads contacts from `dump local` text files",
+            "a VTK file where a wall contact dump was expected; rca reads wall contacts from `dump local` text files (pair contacts also from `dump local/gran/vtk`)",
         ));
     }
     let h = parse_header(&raw.bytes, &raw.path, raw.first_line)?;
@@ -847,6 +847,9 @@ fn par_local_rows(
 
 /// Parses a `compute pair/gran/local` frame laid out as `layout`.
 pub fn parse_pairs(raw: &RawFrame, layout: &LocalLayout) -> Result<PairFrame, DumpError> {
+    if raw.format == crate::FrameFormat::Vtk {
+        return crate::vtk::pairs(raw);
+    }
     let rows = parse_local(raw, layout, false)?;
     let [id_i, id_j] = rows.ids;
     Ok(PairFrame {

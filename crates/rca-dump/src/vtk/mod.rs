@@ -21,7 +21,7 @@ mod xml;
 use std::path::{Path, PathBuf};
 
 use crate::header::{BoxBounds, DumpKind, Header};
-use crate::parse::{AtomFrame, IdIndex};
+use crate::parse::{AtomFrame, IdIndex, PairFrame};
 use crate::{DumpError, RawFrame};
 
 /// What a file is, from its first bytes.
@@ -85,6 +85,9 @@ pub(crate) struct Points {
     /// The points were stored as 32-bit floats (about 7 significant digits).
     pub xyz_f32: bool,
     pub arrays: Vec<Array>,
+    /// Cell arrays (XML files): one value per cell, e.g. per contact line of
+    /// `dump local/gran/vtk`.
+    pub cell_arrays: Vec<Array>,
     /// The box, if the file says (a vtm's `Domain` block).
     pub box_bounds: Option<BoxBounds>,
 }
@@ -373,6 +376,73 @@ pub(crate) fn atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
         radius,
         radius_from_dump: true,
         index,
+    })
+}
+
+/// The contacts of a `dump local/gran/vtk` file of `compute pair/gran/local`: one line cell
+/// per contact with the cell arrays `id1`, `id2` and, when the compute has it, `delta` (m).
+pub(crate) fn pairs(raw: &RawFrame) -> Result<PairFrame, DumpError> {
+    let path = raw.path.as_path();
+    let p = read_points(&raw.bytes, path)?;
+    let find = |n: &str| p.cell_arrays.iter().find(|a| a.name == n && a.ncomp == 1);
+    let (Some(i), Some(j)) = (find("id1"), find("id2")) else {
+        let names: Vec<&str> = p.cell_arrays.iter().map(|a| a.name.as_str()).collect();
+        return Err(DumpError::syntax(
+            path,
+            1,
+            format!(
+                "a VTK file where a pair contact dump was expected, without the `id1` and `id2` cell arrays of `dump local/gran/vtk` (cell arrays: {})",
+                if names.is_empty() {
+                    "none".into()
+                } else {
+                    names.join(" ")
+                }
+            ),
+        ));
+    };
+    let n = i.values.len();
+    let ids = |a: &Array| -> Result<Vec<u64>, DumpError> {
+        if a.values.len() != n {
+            return Err(DumpError::syntax(
+                path,
+                1,
+                "cell arrays of different lengths",
+            ));
+        }
+        a.values
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| {
+                if v >= 0.0 && v.fract() == 0.0 && v < 9.007_199_254_740_992e15 {
+                    Ok(v as u64)
+                } else {
+                    Err(DumpError::syntax(
+                        path,
+                        1,
+                        format!("contact {k}: particle id {v} is not a non-negative integer"),
+                    ))
+                }
+            })
+            .collect()
+    };
+    let delta = match find("delta") {
+        Some(d) if d.values.len() == n => Some(d.values.clone()),
+        Some(_) => {
+            return Err(DumpError::syntax(
+                path,
+                1,
+                "cell arrays of different lengths",
+            ));
+        }
+        None => None,
+    };
+    Ok(PairFrame {
+        path: raw.path.clone(),
+        data_line: 1,
+        timestep: raw.timestep,
+        id_i: ids(i)?,
+        id_j: ids(j)?,
+        delta,
     })
 }
 

@@ -52,6 +52,7 @@ struct Raw {
 enum Place {
     Points,
     PointData,
+    CellData,
     Coordinates,
     Other,
 }
@@ -175,9 +176,8 @@ fn parse(bytes: &[u8], path: &Path) -> Result<Parsed, DumpError> {
                     b"Points" => place = Place::Points,
                     b"PointData" => place = Place::PointData,
                     b"Coordinates" => place = Place::Coordinates,
-                    b"CellData" | b"Verts" | b"Lines" | b"Strips" | b"Polys" | b"Cells" => {
-                        place = Place::Other
-                    }
+                    b"CellData" => place = Place::CellData,
+                    b"Verts" | b"Lines" | b"Strips" | b"Polys" | b"Cells" => place = Place::Other,
                     b"DataSet" => {
                         if let Some(f) = attr(e, b"file") {
                             out.datasets.push((attr(e, b"name").unwrap_or_default(), f));
@@ -429,11 +429,16 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Points, DumpError> {
                     n_here = Some(v.len() / 3);
                     seen_points = true;
                 }
-                Place::PointData => {
+                Place::PointData | Place::CellData => {
                     let v = values(&p, raw, bytes, path)?;
-                    match out.arrays.iter_mut().find(|a| a.name == raw.name) {
+                    let list = if raw.place == Place::PointData {
+                        &mut out.arrays
+                    } else {
+                        &mut out.cell_arrays
+                    };
+                    match list.iter_mut().find(|a| a.name == raw.name) {
                         Some(a) => a.values.extend(v),
-                        None => out.arrays.push(Array {
+                        None => list.push(Array {
                             name: raw.name.clone(),
                             ncomp: raw.ncomp,
                             values: v,
