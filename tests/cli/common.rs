@@ -181,3 +181,38 @@ pub fn set_field(text: String, line: usize, col: usize, value: &str) -> String {
     lines[line - 1] = f.join(" ") + " ";
     lines.join("\n") + "\n"
 }
+
+/// The contacts `found` by a geometric search among `atoms`' rows, and those of a pair
+/// dump, as sets of (smaller id, larger id).
+pub fn id_pair_sets(
+    atoms: &rca_dump::AtomFrame,
+    found: &[rca_contacts::PairContact],
+    pairs: &rca_dump::PairFrame,
+) -> (
+    std::collections::BTreeSet<(u64, u64)>,
+    std::collections::BTreeSet<(u64, u64)>,
+) {
+    let ours = found
+        .iter()
+        .map(|c| {
+            let (a, b) = (atoms.ids[c.i as usize], atoms.ids[c.j as usize]);
+            (a.min(b), a.max(b))
+        })
+        .collect();
+    let theirs = pairs
+        .id_i
+        .iter()
+        .zip(&pairs.id_j)
+        .map(|(&a, &b)| (a.min(b), a.max(b)))
+        .collect();
+    (ours, theirs)
+}
+
+/// Runs `rca process DIR --cathode base --anode top`, asserting success (the periodic
+/// fixture's surfaces).
+pub fn process_base_top(dir: &Path) -> Vec<HashMap<String, String>> {
+    let arg = dir.to_string_lossy().into_owned();
+    let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    r.rows()
+}

@@ -129,7 +129,7 @@ fn bad_input_corpus() {
             // Found when the series is opened, before any frame is processed.
             code: 2,
             statuses: &[],
-            message: "atoms_50500.liggghts:1: not a LIGGGHTS dump: expected `ITEM: TIMESTEP`",
+            message: "atoms_50500.liggghts:1: a binary file (LAMMPS `dump_modify binary yes` dumps are not read; write text), not a LIGGGHTS dump",
         },
         Case {
             name: "empty file",
@@ -174,7 +174,7 @@ fn bad_input_corpus() {
             }),
             code: 1,
             statuses: &["ok", "error", "ok"],
-            message: "atoms_50500.liggghts:9: the dump has no `radius` (or `diameter`) column (columns: id type x y z vx vy vz); rca needs id, type, x, y, z and radius",
+            message: "atoms_50500.liggghts: timestep 50500: the atom dump has no radius column, and materials.ore (type 2) gives no `radius` (m)",
         },
         Case {
             name: "timestep duplicated across files",

@@ -1,7 +1,5 @@
 //! The committed output of a real Debian LIGGGHTS 3.8 run (fixtures/README.md).
 
-use std::collections::BTreeSet;
-
 use rca_contacts::find_pairs;
 use rca_dump::{FrameReader, LocalLayout, LocalSource, parse_atoms, parse_pairs};
 
@@ -49,19 +47,7 @@ fn geometric_contacts_equal_liggghts_pair_list() {
         let pairs = parse_pairs(&pairs_raw, &layout).unwrap();
         let all: Vec<u32> = (0..atoms.ids.len() as u32).collect();
         let found = find_pairs(&atoms.pos, &atoms.radius, &all);
-        let ours: BTreeSet<(u64, u64)> = found
-            .iter()
-            .map(|c| {
-                let (a, b) = (atoms.ids[c.i as usize], atoms.ids[c.j as usize]);
-                (a.min(b), a.max(b))
-            })
-            .collect();
-        let theirs: BTreeSet<(u64, u64)> = pairs
-            .id_i
-            .iter()
-            .zip(&pairs.id_j)
-            .map(|(&a, &b)| (a.min(b), a.max(b)))
-            .collect();
+        let (ours, theirs) = id_pair_sets(&atoms, &found, &pairs);
         assert!(theirs.len() > 300, "{name}: {}", theirs.len());
         assert_eq!(
             ours, theirs,

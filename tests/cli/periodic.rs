@@ -1,8 +1,6 @@
 //! A box periodic in x and y, compressed by `fix deform`: the committed output of a real
 //! Debian LIGGGHTS 3.8 run (fixtures/liggghts_periodic, `liggghts_inputs/periodic/run.sh`).
 
-use std::collections::BTreeSet;
-
 use rca_contacts::{PeriodicAxis, find_pairs_periodic};
 use rca_dump::{FrameReader, LocalLayout, LocalSource, parse_atoms, parse_pairs};
 
@@ -38,21 +36,9 @@ fn minimum_image_contacts_equal_liggghts_pair_list_in_a_deforming_periodic_box()
         });
         let all: Vec<u32> = (0..atoms.ids.len() as u32).collect();
         let found = find_pairs_periodic(&atoms.pos, &atoms.radius, &all, &per).unwrap();
-        let ours: BTreeSet<(u64, u64)> = found
-            .iter()
-            .map(|c| {
-                let (a, b) = (atoms.ids[c.i as usize], atoms.ids[c.j as usize]);
-                (a.min(b), a.max(b))
-            })
-            .collect();
         let raw_pairs = pair_frames.iter().find(|f| f.timestep == step).unwrap();
         let pairs = parse_pairs(raw_pairs, &layout).unwrap();
-        let theirs: BTreeSet<(u64, u64)> = pairs
-            .id_i
-            .iter()
-            .zip(&pairs.id_j)
-            .map(|(&a, &b)| (a.min(b), a.max(b)))
-            .collect();
+        let (ours, theirs) = id_pair_sets(&atoms, &found, &pairs);
         assert!(theirs.len() > 500, "{step}: {}", theirs.len());
         assert_eq!(
             ours, theirs,
@@ -77,12 +63,7 @@ fn periodic_box_from_the_pair_dump_or_from_positions_gives_the_same_network() {
     // after the step's forces, so their overlaps differ from the dumped ones by one step's
     // strain: R agrees to round-off before the compression and to 1e-3 during it.
     let dir = fixture("liggghts_periodic");
-    let with = |d: &std::path::Path| {
-        let arg = d.to_string_lossy().into_owned();
-        let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
-        assert_eq!(r.code, 0, "{}", r.stderr);
-        r.rows()
-    };
+    let with = process_base_top;
     let dumped = with(&dir);
     let tmp = copy_fixture("liggghts_periodic");
     let scene = tmp.path().join("scene.toml");
@@ -135,12 +116,7 @@ fn a_pair_dump_of_three_compute_columns_in_its_own_order_gives_the_same_network(
     // `dump local … c_pgl[14] c_pgl[7] c_pgl[8]`: the overlap and the ids only, read through
     // the header's column names with the scene's keywords for the whole compute.
     let full = fixture("liggghts_periodic");
-    let go = |d: &std::path::Path| {
-        let arg = d.to_string_lossy().into_owned();
-        let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
-        assert_eq!(r.code, 0, "{}", r.stderr);
-        r.rows()
-    };
+    let go = process_base_top;
     let want = go(&full);
     let tmp = copy_fixture("liggghts_periodic");
     let scene = tmp.path().join("scene.toml");
@@ -217,12 +193,7 @@ fn a_dump_without_radius_takes_it_from_the_materials() {
 fn pair_contacts_from_dump_local_gran_vtk_give_the_text_dumps_network() {
     // `dump local/gran/vtk … pgl` (zlib-compressed XML: a line per contact with the cell
     // arrays id1, id2 and delta) in place of the text `dump local`: the same bits.
-    let go = |d: &std::path::Path| {
-        let arg = d.to_string_lossy().into_owned();
-        let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
-        assert_eq!(r.code, 0, "{}", r.stderr);
-        r.rows()
-    };
+    let go = process_base_top;
     let want = go(&fixture("liggghts_periodic"));
     let tmp = copy_fixture("liggghts_periodic");
     let scene = tmp.path().join("scene.toml");
