@@ -206,3 +206,35 @@ fn pair_contacts_from_dump_local_gran_vtk_give_the_text_dumps_network() {
         assert_eq!(a["resistance_ohm"], b["resistance_ohm"]);
     }
 }
+
+#[test]
+fn vtk_atoms_are_periodic_where_the_scene_says() {
+    // A VTK file carries no boundary flags: `[dump] periodic = ["x", "y"]` gives them. With it
+    // the geometric search over the 32-bit positions finds the text dump's contacts; without
+    // it the contacts across the periodic faces are missed.
+    let tmp = copy_fixture("liggghts_periodic");
+    let scene = tmp.path().join("scene.toml");
+    let base: String = std::fs::read_to_string(&scene)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("pair_"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&scene, &base).unwrap();
+    let text = process_base_top(tmp.path());
+    let vtk = base.replace("\"atoms_*.liggghts\"", "\"atoms_*.vtp\"");
+    std::fs::write(&scene, &vtk).unwrap();
+    let open = process_base_top(tmp.path());
+    std::fs::write(
+        &scene,
+        vtk.replace("[dump]\n", "[dump]\nperiodic = [\"x\", \"y\"]\n"),
+    )
+    .unwrap();
+    let wrapped = process_base_top(tmp.path());
+    for ((t, o), w) in text.iter().zip(&open).zip(&wrapped) {
+        assert_eq!(t["n_contacts"], w["n_contacts"], "{}", t["timestep"]);
+        assert!(num(o, "n_contacts") < num(t, "n_contacts") - 20.0);
+        let (rt, rw) = (num(t, "resistance_ohm"), num(w, "resistance_ohm"));
+        assert!((rt - rw).abs() < 2e-6 * rt, "{rt} vs {rw}");
+    }
+}

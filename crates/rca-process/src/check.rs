@@ -70,6 +70,7 @@ pub fn check_first_frame(
         cache: None,
         fields: false,
         type_radius: &type_radius,
+        periodic: scene.dump.periodic,
     };
     let parsed = parse_frame(&cfg, &input)?;
     let atoms = &parsed.atoms;

@@ -84,6 +84,9 @@ pub struct FrameConfig<'a> {
     /// Radius (m) per atom type from the scene's materials, for atom dumps without a radius
     /// column; `(type, radius, material name)`.
     pub type_radius: &'a [(u32, Option<f64>, String)],
+    /// The scene's periodic axes (`[dump] periodic`), for atom files that carry no boundary
+    /// flags (VTK).
+    pub periodic: [bool; 3],
 }
 
 /// `(type, radius, material)` of every type the scene's materials name, for
@@ -132,6 +135,13 @@ fn frame_err(atoms: &AtomFrame, msg: String) -> ProcessError {
 pub fn parse_frame(cfg: &FrameConfig<'_>, input: &FrameInput) -> Result<ParsedFrame, ProcessError> {
     let t0 = Instant::now();
     let mut atoms = parse_atoms(&input.atoms)?;
+    if input.atoms.format == rca_dump::FrameFormat::Vtk {
+        for (k, p) in cfg.periodic.iter().enumerate() {
+            if *p {
+                atoms.box_bounds.flags[k] = "pp".to_string();
+            }
+        }
+    }
     if !atoms.radius_from_dump {
         radii_from_scene(&mut atoms, cfg.type_radius)?;
     }

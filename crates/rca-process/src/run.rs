@@ -220,6 +220,7 @@ pub fn run(
         cache: Some(&cache),
         fields: opts.vtk.is_some(),
         type_radius: &type_radius,
+        periodic: scene.dump.periodic,
     };
     let mode_names: Vec<String> = opts.modes.iter().map(Mode::name).collect();
     let vtk = opts

@@ -62,6 +62,7 @@ pub(crate) struct RawDump {
     pub pair_keywords: Option<Vec<String>>,
     pub wall_contacts: Option<Vec<String>>,
     pub wall_keywords: Option<Vec<String>>,
+    pub periodic: Option<Vec<String>>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -23,6 +23,8 @@ pub struct DumpSpec {
     pub wall_contacts: Option<Vec<String>>,
     /// Keywords given to that compute.
     pub wall_keywords: Option<Vec<String>>,
+    /// Periodic axes for atom files that do not say (VTK): `[x, y, z]`.
+    pub periodic: [bool; 3],
 }
 
 /// A material (`[materials.NAME]`).
@@ -453,6 +455,19 @@ impl Scene {
         let tol = raw.network.contact_mismatch_tolerance.unwrap_or(1e-3);
         positive(path, "network.contact_mismatch_tolerance", tol)?;
         let d = raw.dump;
+        let mut periodic = [false; 3];
+        for a in d.periodic.iter().flatten() {
+            match a.as_str() {
+                "x" => periodic[0] = true,
+                "y" => periodic[1] = true,
+                "z" => periodic[2] = true,
+                other => {
+                    return Err(invalid(format!(
+                        "dump.periodic: unknown axis {other:?}; give some of \"x\", \"y\", \"z\""
+                    )));
+                }
+            }
+        }
         for (kw, files, name) in [
             (&d.pair_keywords, &d.pair_contacts, "pair"),
             (&d.wall_keywords, &d.wall_contacts, "wall"),
@@ -480,6 +495,7 @@ impl Scene {
                 pair_contacts: d.pair_contacts,
                 pair_keywords: d.pair_keywords,
                 wall_contacts: d.wall_contacts,
+                periodic,
                 wall_keywords: d.wall_keywords,
             },
             materials,
