@@ -276,6 +276,18 @@ fn scene_mistakes() {
         "b",
     ]);
     assert_eq!(r.code, 2);
+    // The misspelt dumps are named, not a scene beside them.
+    assert!(
+        r.stderr
+            .contains("/nonexistent/dir: no such file or directory"),
+        "{}",
+        r.stderr
+    );
+    // An existing folder without a scene: the scene is named.
+    let empty = tempfile::tempdir().unwrap();
+    let d = empty.path().to_str().unwrap();
+    let r = run(&["process", d, "--cathode", "a", "--anode", "b"]);
+    assert_eq!(r.code, 2);
     assert!(r.stderr.contains("scene file not found"), "{}", r.stderr);
 }
 
@@ -337,4 +349,27 @@ fn timesteps_that_restart_in_one_file_are_named_as_such() {
         "{}",
         r.stdout
     );
+}
+
+#[test]
+fn a_closed_stderr_gives_a_documented_exit_code_not_a_panic() {
+    // `rca process bad 2>&1 | head -1`: the reader has gone when the error is written (here
+    // before the process starts, so that every write fails).
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let code = rca()
+        .args([
+            "process",
+            "/nonexistent/dir",
+            "--cathode",
+            "a",
+            "--anode",
+            "b",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(writer)
+        .status()
+        .unwrap()
+        .code();
+    assert_eq!(code, Some(2));
 }

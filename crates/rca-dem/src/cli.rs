@@ -84,7 +84,10 @@ pub fn main(args: DemArgs) -> anyhow::Result<()> {
         )
     })?;
     bar.finish_and_clear();
-    eprintln!(
+    // A closed stderr (`rca dem … 2>&1 | head`) is not an error of the run.
+    use std::io::Write as _;
+    let _ = writeln!(
+        std::io::stderr(),
         "rca dem: {} steps, {} particles at the end; fed {:?} through the ports, {} prefilled; consumed {} reductant + {} ore ({:.4} + {:.4} kg); {} lost; {} frames; {:.1} s wall, {:.3e} particle-steps/s",
         sum.steps,
         sum.particles,

@@ -1,6 +1,15 @@
 //! `rca`: the command-line front end. A thin layer: arguments → validated options → library
 //! calls; errors print their chain and exit 2, a closed stdout pipe exits 0.
 
+/// `eprintln!` that ignores a closed stderr: `rca … 2>&1 | head -1` must end with one of the
+/// documented exit codes, not a panic.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 #[cfg(feature = "mpi")]
 mod mpi_run;
 mod process_cmd;
@@ -167,7 +176,7 @@ fn furnace(args: FurnaceArgs) -> Result<()> {
         }
     };
     let files = rca_furnace::write_all(&case, args.segments, dt, &args.out)?;
-    eprintln!(
+    say!(
         "case {} at scale 1/{}, tip {} m (full scale), dt {dt:e} s: wrote {} files in {}",
         case.name,
         case.scale,
@@ -200,9 +209,9 @@ fn main() -> ExitCode {
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             let _ = std::io::stdout().flush();
-            eprintln!("error: {e}");
+            say!("error: {e}");
             for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+                say!("  caused by: {cause}");
             }
             ExitCode::from(2)
         }

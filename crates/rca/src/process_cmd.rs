@@ -129,6 +129,13 @@ struct Loaded {
 
 /// The scene file: `--scene`, or the default next to the dumps; an error if it is missing.
 fn scene_path(dumps: &str, scene: &Option<PathBuf>) -> Result<PathBuf> {
+    // A misspelt dump path is the dumps' fault, not the scene's.
+    let is_glob = dumps.contains(['*', '?', '[']);
+    if !is_glob && !std::path::Path::new(dumps).exists() {
+        anyhow::bail!(
+            "{dumps}: no such file or directory (DUMPS is a directory of dumps, one dump file, or a quoted glob)"
+        );
+    }
     let path = scene.clone().unwrap_or_else(|| default_scene_path(dumps));
     if !path.exists() {
         anyhow::bail!(
@@ -428,14 +435,14 @@ fn execute(
             if !quiet {
                 match &bar {
                     Some(b) => b.println(format!("warning: {w}")),
-                    None => eprintln!("warning: {w}"),
+                    None => say!("warning: {w}"),
                 }
             }
         }
         // Never hidden: an error row without its reason is a silent failure.
         RunEvent::FrameError(w) => match &bar {
             Some(b) => b.println(format!("error: {w}")),
-            None => eprintln!("error: {w}"),
+            None => say!("error: {w}"),
         },
     };
 
@@ -455,7 +462,7 @@ fn execute(
             std::fs::rename(&tmp, path)
                 .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
             if !quiet {
-                eprintln!("taking up the rows of {}", tmp.display());
+                say!("taking up the rows of {}", tmp.display());
             }
         }
     }
@@ -477,7 +484,7 @@ fn execute(
                     opts.after = Some(step);
                     opts.header = false;
                     if !quiet {
-                        eprintln!("resuming {} after timestep {step}", path.display());
+                        say!("resuming {} after timestep {step}", path.display());
                     }
                 }
                 None => file.set_len(0)?,
@@ -571,7 +578,7 @@ fn follow(
 
 fn outcome(summary: RunSummary, quiet: bool) -> Result<ExitCode> {
     if summary.failed > 0 || (!quiet && (summary.skipped > 0 || summary.interrupted)) {
-        eprintln!(
+        say!(
             "{} rows written, {} frame(s) skipped, {} failed{}",
             summary.rows,
             summary.skipped,
