@@ -373,3 +373,49 @@ fn a_closed_stderr_gives_a_documented_exit_code_not_a_panic() {
         .code();
     assert_eq!(code, Some(2));
 }
+
+#[test]
+fn an_unquoted_glob_gives_several_dump_files() {
+    // `rca process small/atoms_5*.liggghts …` as the shell expands it: the same rows as the
+    // folder; a contact dump among them is named.
+    let dir = fixture("liggghts_small");
+    let files: Vec<String> = [
+        "atoms_50000.liggghts",
+        "atoms_50500.liggghts",
+        "atoms_51000.liggghts",
+    ]
+    .iter()
+    .map(|f| dir.join(f).to_string_lossy().into_owned())
+    .collect();
+    let mut args: Vec<&str> = vec!["process"];
+    args.extend(files.iter().map(String::as_str));
+    args.extend(["--cathode", "electrode", "--anode", "base"]);
+    let r = run(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let whole = run(&[
+        "process",
+        dir.to_str().unwrap(),
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+    ]);
+    assert_eq!(r.stdout, whole.stdout);
+    let pairs = dir.join("pairs.local").to_string_lossy().into_owned();
+    let r = run(&[
+        "process",
+        &files[0],
+        &pairs,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr
+            .contains("pairs.local: a dump local (contacts), not an atom dump"),
+        "{}",
+        r.stderr
+    );
+}

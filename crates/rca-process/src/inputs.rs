@@ -88,6 +88,35 @@ fn base_dir(dumps: &str) -> PathBuf {
     p.to_path_buf()
 }
 
+/// [`resolve_inputs`] for several `DUMPS` arguments, as the shell gives an unquoted glob: one
+/// is resolved as usual; several must be atom dump files, the contact dumps then found by the
+/// scene's globs next to the first.
+pub fn resolve_inputs_list(dumps: &[String], scene: &Scene) -> Result<Inputs, ProcessError> {
+    let Some((first, rest)) = dumps.split_first() else {
+        return Err(ProcessError::Input("no dumps given".into()));
+    };
+    let mut inputs = resolve_inputs(first, scene)?;
+    if rest.is_empty() {
+        return Ok(inputs);
+    }
+    for d in dumps {
+        if !Path::new(d).is_file() {
+            return Err(ProcessError::Input(format!(
+                "{d}: not a file; several DUMPS arguments (a glob the shell expanded) must all be atom dump files"
+            )));
+        }
+        if sniff_kind(Path::new(d))? == Some(DumpKind::Local) {
+            return Err(ProcessError::Input(format!(
+                "{d}: a dump local (contacts), not an atom dump; the DUMPS arguments are the atom dumps, the contact dumps are named in the scene ([dump] pair_contacts, wall_contacts)"
+            )));
+        }
+    }
+    inputs.atoms = dumps.iter().map(PathBuf::from).collect();
+    inputs.atoms.sort();
+    inputs.atoms.dedup();
+    Ok(inputs)
+}
+
 /// Resolves the `DUMPS` argument (a directory, a file or a glob) and the scene's globs.
 pub fn resolve_inputs(dumps: &str, scene: &Scene) -> Result<Inputs, ProcessError> {
     let p = Path::new(dumps);

@@ -20,7 +20,7 @@ pub use error::ProcessError;
 pub use frame::{
     ContactCache, Field, FrameConfig, FrameInput, Mode, ParsedFrame, evaluate, parse_frame,
 };
-pub use inputs::{Inputs, default_scene_path, resolve_inputs};
+pub use inputs::{Inputs, default_scene_path, resolve_inputs, resolve_inputs_list};
 pub use row::{
     CSV_COLUMNS, FRAME_COLUMNS, FrameResult, Layout, MODE_COLUMNS, ModeResult, Status,
     TIMING_COLUMNS, Table, Timings, fmt_f64,

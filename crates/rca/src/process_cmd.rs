@@ -12,7 +12,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rca_process::{
     Inputs, Layout, Mode, RunEvent, RunOptions, RunSummary, Table, Variant, default_scene_path,
-    resolve_inputs, run,
+    resolve_inputs, resolve_inputs_list, run,
 };
 use rca_scene::Scene;
 
@@ -24,8 +24,10 @@ pub const EXIT_INTERRUPTED: u8 = 130;
 /// What `process` and `sweep` share.
 #[derive(Args)]
 pub struct RunArgs {
-    /// A directory of dumps, one dump file, or a glob (quote it).
-    dumps: String,
+    /// A directory of dumps, one dump file, or a glob (quoted, or expanded by the shell into
+    /// several files).
+    #[arg(required = true, num_args = 1..)]
+    dumps: Vec<String>,
     /// Surface at the higher potential (a [surfaces.NAME] of the scene).
     #[arg(long, requires = "anode")]
     cathode: Option<String>,
@@ -147,7 +149,7 @@ fn scene_path(dumps: &str, scene: &Option<PathBuf>) -> Result<PathBuf> {
 }
 
 fn load_scene(a: &RunArgs) -> Result<Loaded> {
-    let path = scene_path(&a.dumps, &a.scene)?;
+    let path = scene_path(&a.dumps[0], &a.scene)?;
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let scene = Scene::parse(&text, &path)?;
@@ -346,7 +348,7 @@ fn execute(
     vtk: Option<PathBuf>,
 ) -> Result<ExitCode> {
     let scene = &loaded.scene;
-    let inputs: Inputs = resolve_inputs(&a.dumps, scene)?;
+    let inputs: Inputs = resolve_inputs_list(&a.dumps, scene)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.threads.unwrap_or(0))
         .build()
@@ -539,7 +541,7 @@ fn follow(
     let mut last_new = std::time::Instant::now();
     loop {
         // Files appear as the simulation writes them: look again every time.
-        match resolve_inputs(&a.dumps, scene) {
+        match resolve_inputs_list(&a.dumps, scene) {
             Ok(inputs) => {
                 let s = pool.install(|| run(scene, &inputs, opts, &mut *out, on_event))?;
                 opts.header = false;
