@@ -42,6 +42,39 @@ fn dem_output_is_read_by_process_and_is_deterministic() {
         assert_eq!(r.code, 0, "{}", r.stderr);
         outputs.push(out);
     }
+    // A second run into the same folder would mix its dumps with the first's: refused, naming
+    // a file, unless told to overwrite; a GEN that `rca furnace` did not write is named too.
+    let o = outputs[0].to_str().unwrap();
+    let again = [
+        "dem",
+        g,
+        "--out",
+        o,
+        "--time",
+        "0.01",
+        "--prefill",
+        "0.0",
+        "--quiet",
+    ];
+    let r = run(&again);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("holds another run's files") && r.stderr.contains("atoms_"),
+        "{}",
+        r.stderr
+    );
+    let r = run(&[
+        "dem",
+        o,
+        "--out",
+        dir.path().join("x").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        r.stderr.contains("no case.toml") && r.stderr.contains("rca furnace"),
+        "{}",
+        r.stderr
+    );
     // Byte-identical dumps for 1 and 2 threads.
     let mut names: Vec<_> = std::fs::read_dir(&outputs[0])
         .unwrap()

@@ -45,10 +45,51 @@ pub struct DemArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Write into an output directory that already holds another run's dumps (they are
+    /// not removed: dumps of different runs would mix).
+    #[arg(long)]
+    pub overwrite: bool,
+}
+
+/// A dump or log of an earlier run in `out`, if any: `rca dem` would mix its dumps with them.
+fn earlier_run(out: &std::path::Path) -> Option<PathBuf> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(out)
+        .ok()?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            name == "dem_log.csv"
+                || name == "log.furnace"
+                || (name.starts_with("atoms_") && name.ends_with(".liggghts"))
+                || (name.starts_with("pairs_") || name.starts_with("walls_"))
+                    && name.ends_with(".local")
+        })
+        .collect();
+    found.sort();
+    found.into_iter().next()
 }
 
 /// Runs `rca dem`.
 pub fn main(args: DemArgs) -> anyhow::Result<()> {
+    if !args.overwrite
+        && let Some(f) = earlier_run(&args.out)
+    {
+        anyhow::bail!(
+            "{}: the output directory holds another run's files ({}); choose an empty --out, remove them, or pass --overwrite",
+            args.out.display(),
+            f.display()
+        );
+    }
+    if !args.gen_dir.join("case.toml").is_file() {
+        anyhow::bail!(
+            "{}: no case.toml; GEN is a directory written by `rca furnace --case NAME --out GEN`",
+            args.gen_dir.display()
+        );
+    }
     let mut cfg = DemConfig::new(&args.gen_dir, &args.out);
     cfg.time = args.time;
     cfg.dump_every = args.dump_every;
