@@ -1,8 +1,9 @@
 //! The C++ consumption fix's rate law (liggghts_inputs/consume/consume_law.h, through its
 //! `rate_table` tool) against the Rust one in rca-model, to 1e-12.
 //!
-//! Needs `make -C liggghts_inputs/consume`; without it the test says it was skipped, unless
-//! `RCA_REQUIRE_LIGGGHTS=1` (set by .ci/run), which makes a missing build a failure.
+//! Needs `make -C liggghts_inputs/consume`; without it the test is ignored (with the reason,
+//! see crates/rca/build.rs), unless `RCA_REQUIRE_LIGGGHTS=1` (set by .ci/run), which makes a
+//! missing build a failure.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
@@ -16,6 +17,10 @@ fn required() -> bool {
 }
 
 #[test]
+#[cfg_attr(
+    rca_no_consume_fix,
+    ignore = "liggghts_inputs/consume is not built (make -C liggghts_inputs/consume)"
+)]
 fn cpp_rate_law_equals_rust_rate_law() {
     let tool = fixture("../liggghts_inputs/consume/rate_table");
     if !tool.exists() {

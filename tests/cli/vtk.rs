@@ -41,6 +41,10 @@ fn check(py: &str, vtk: &Path, csv: &Path, modes: &[&str]) -> (bool, String) {
 }
 
 #[test]
+#[cfg_attr(
+    rca_no_meshio,
+    ignore = "no Python with meshio and numpy (pip install meshio; RCA_PYTHON names it)"
+)]
 fn vtk_files_load_in_meshio_and_conserve_current() {
     let Some(py) = python() else { return };
     let tmp = tempfile::tempdir().unwrap();
