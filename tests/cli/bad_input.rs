@@ -419,3 +419,39 @@ fn an_unquoted_glob_gives_several_dump_files() {
         r.stderr
     );
 }
+
+#[test]
+fn a_surface_nothing_touches_is_said_once_and_is_an_error_in_check() {
+    // A wrong mesh index: every row is open. `rca process` says so once per run (exit 0: the
+    // rows are what the dumps give), `rca check` calls it an error.
+    let tmp = copy_fixture("liggghts_small");
+    let scene = tmp.path().join("scene.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let i = text.find("[surfaces.electrode]").unwrap();
+    let (head, tail) = text.split_at(i);
+    std::fs::write(
+        &scene,
+        format!("{head}{}", tail.replacen("mesh = 1", "mesh = 5", 1)),
+    )
+    .unwrap();
+    let d = tmp.path().to_str().unwrap();
+    let r = run(&["process", d, "--cathode", "electrode", "--anode", "base"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.rows().iter().all(|row| row["status"] == "open"));
+    assert_eq!(
+        r.stderr
+            .matches("surface electrode is touched by no conductive particle in 3 frame(s)")
+            .count(),
+        1,
+        "{}",
+        r.stderr
+    );
+    let r = run(&["check", d, "--pair", "electrode:base"]);
+    assert_ne!(r.code, 0, "{}", r.stdout);
+    assert!(
+        r.stdout
+            .contains("error: surface electrode is touched by no conductive particle"),
+        "{}",
+        r.stdout
+    );
+}

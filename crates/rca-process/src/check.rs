@@ -130,11 +130,28 @@ pub fn check_first_frame(
         .collect();
     let mut cache = ContactCache::default();
     let touching = cache.surface_counts(scene, &all, &parsed)?;
-    for (name, n) in touching {
+    for (name, n) in &touching {
         let _ = writeln!(
             out,
             "  surface {name:<16} touched by {n} conductive particles"
         );
+    }
+    // A surface of a mode that nothing touches makes every row of the mode open.
+    // (An error for the surfaces of the modes checked, a warning for the others.)
+    for (name, n) in &touching {
+        if *n == 0 {
+            let used = modes.iter().any(|m| &m.cathode == name || &m.anode == name);
+            let _ = writeln!(
+                out,
+                "  {}: surface {name} is touched by no conductive particle{} (check its mesh index or shape)",
+                if used { "error" } else { "warning" },
+                if used {
+                    ": its modes are open circuits"
+                } else {
+                    ""
+                }
+            );
+        }
     }
     if modes.is_empty() {
         return Ok(out);

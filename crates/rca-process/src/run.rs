@@ -235,6 +235,22 @@ pub fn run(
         sweep: !opts.variants.is_empty(),
     };
     // Everything one frame produces: its lines, and (with --vtk) what was written.
+    // Surfaces touched by no conductive particle in some frame: (first timestep, frames).
+    let untouched: std::sync::Mutex<std::collections::BTreeMap<String, (u64, usize)>> =
+        Default::default();
+    let note_untouched = |res: &crate::FrameResult| {
+        for (m, r) in opts.modes.iter().zip(&res.modes) {
+            for (name, n) in [(&m.cathode, r.n_cathode), (&m.anode, r.n_anode)] {
+                if n == 0
+                    && let Ok(mut u) = untouched.lock()
+                {
+                    let e = u.entry(name.clone()).or_insert((res.timestep, 0));
+                    e.0 = e.0.min(res.timestep);
+                    e.1 += 1;
+                }
+            }
+        }
+    };
     let one_frame = |input: &FrameInput| -> Result<FrameLines, ProcessError> {
         let parsed = parse_frame(&cfg, input)?;
         // LIGGGHTS ends every line with a newline: a file that does not end with one was cut
@@ -259,6 +275,7 @@ pub fn run(
         let mut contacts = ContactCache::default();
         if opts.variants.is_empty() {
             let (res, fields) = evaluate(&cfg, scene, &opts.modes, &parsed, &mut contacts)?;
+            note_untouched(&res);
             if let Some(v) = &vtk {
                 v.write_frame(&parsed.atoms, scene, &fields)?;
             }
@@ -280,6 +297,7 @@ pub fn run(
                     e => e,
                 },
             )?;
+            note_untouched(&res);
             lines.extend(table.lines(&res, Some((&v.parameter, v.value))));
         }
         Ok((lines, parsed.atoms.timestep))
@@ -425,6 +443,13 @@ pub fn run(
             Some(n) => next = n,
             None => break,
         }
+    }
+    // Said once per surface: an open circuit from a surface nothing touches is most often a
+    // wrong mesh index or position, not physics.
+    for (name, (first, frames)) in untouched.into_inner().unwrap_or_default() {
+        on_event(RunEvent::Warning(format!(
+            "surface {name} is touched by no conductive particle in {frames} frame(s) (first at timestep {first}): its rows are open circuits; check its mesh index or shape (`rca check`)"
+        )));
     }
     Ok(summary)
 }
