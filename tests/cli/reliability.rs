@@ -450,3 +450,59 @@ fn vtk_collections_list_every_frame_after_a_resume() {
         assert!(pvd.contains(&format!("particles_{step}.vtu")), "{pvd}");
     }
 }
+
+#[test]
+fn follow_waits_for_the_first_dump() {
+    // Started before the simulation has written anything (tutorial §8): rca waits, reads the
+    // dumps when they come, and ends after --idle-exit; with nothing ever written it says so.
+    let r = 0.01;
+    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
+    let scene = plane_scene(ONE_MATERIAL, 0.0, top, "")
+        .replace("[dump]\n", "[dump]\natoms = [\"atoms_*.liggghts\"]\n");
+    let dir = scratch(&scene, &[]);
+    let d = dir.path().to_str().unwrap();
+    let args = [
+        "process",
+        d,
+        "--cathode",
+        "bottom",
+        "--anode",
+        "top",
+        "--follow",
+        "--poll",
+        "0.05",
+        "--idle-exit",
+        "1.5",
+    ];
+    let child = rca()
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(400));
+    std::fs::write(
+        dir.path().join("atoms_0.liggghts"),
+        two_sphere_frame(0, 0.0),
+    )
+    .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows = parse_csv(&String::from_utf8_lossy(&out.stdout));
+    assert_eq!(rows.len(), 1);
+    // Nothing ever comes: an error at the idle exit, naming what was waited for.
+    std::fs::remove_file(dir.path().join("atoms_0.liggghts")).unwrap();
+    let r = run(&args);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("no dump appeared within --idle-exit")
+            && r.stderr.contains("atoms_*.liggghts"),
+        "{}",
+        r.stderr
+    );
+}

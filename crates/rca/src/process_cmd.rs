@@ -348,7 +348,17 @@ fn execute(
     vtk: Option<PathBuf>,
 ) -> Result<ExitCode> {
     let scene = &loaded.scene;
-    let inputs: Inputs = resolve_inputs_list(&a.dumps, scene)?;
+    // Following a run that has not written its first dump yet: `follow` waits for it.
+    let inputs: Option<Inputs> = match resolve_inputs_list(&a.dumps, scene) {
+        Ok(i) => Some(i),
+        Err(rca_process::ProcessError::Input(_)) if a.follow => None,
+        Err(e) => return Err(e.into()),
+    };
+    let resolved = || -> Result<&Inputs> {
+        inputs
+            .as_ref()
+            .ok_or_else(|| anyhow::anyhow!("no dumps found for {}", a.dumps.join(" ")))
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.threads.unwrap_or(0))
         .build()
@@ -451,7 +461,15 @@ fn execute(
     #[cfg(feature = "mpi")]
     if let Some(world) = &mpi_world {
         return mpi_execute(
-            world, a, scene, &inputs, &mut opts, &table, &pool, &on_event, quiet,
+            world,
+            a,
+            scene,
+            resolved()?,
+            &mut opts,
+            &table,
+            &pool,
+            &on_event,
+            quiet,
         );
     }
 
@@ -510,7 +528,8 @@ fn execute(
     let result: Result<RunSummary> = if a.follow {
         follow(a, scene, &mut opts, &pool, &on_event, &mut out)
     } else {
-        pool.install(|| run(scene, &inputs, &opts, &mut out, &on_event))
+        let inputs = resolved()?;
+        pool.install(|| run(scene, inputs, &opts, &mut out, &on_event))
             .map_err(Into::into)
     };
     drop(out);
@@ -539,6 +558,7 @@ fn follow(
     let stopped = || stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
     let mut total = RunSummary::default();
     let mut last_new = std::time::Instant::now();
+    let mut waiting: Option<String> = None;
     loop {
         // Files appear as the simulation writes them: look again every time.
         match resolve_inputs_list(&a.dumps, scene) {
@@ -558,7 +578,7 @@ fn follow(
                 }
             }
             // No dump yet (an empty directory, a glob matching nothing): wait for one.
-            Err(rca_process::ProcessError::Input(_)) => {}
+            Err(rca_process::ProcessError::Input(m)) => waiting = Some(m),
             Err(e) => return Err(e.into()),
         }
         out.flush()?;
@@ -573,6 +593,11 @@ fn follow(
         if a.idle_exit
             .is_some_and(|t| last_new.elapsed().as_secs_f64() >= t)
         {
+            if total.rows == 0
+                && let Some(m) = waiting
+            {
+                anyhow::bail!("no dump appeared within --idle-exit: {m}");
+            }
             return Ok(total);
         }
     }
