@@ -455,3 +455,62 @@ fn a_surface_nothing_touches_is_said_once_and_is_an_error_in_check() {
         r.stdout
     );
 }
+
+#[test]
+fn small_mistakes_get_a_hint() {
+    // `rca summary --from STEP` without --steps, `rca check` without a mode, and a sweep key
+    // that names no table: each message says what to do.
+    let dir = fixture("liggghts_small");
+    let d = dir.to_str().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = tmp.path().join("r.csv");
+    let r = run(&[
+        "process",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let r = run(&["summary", csv.to_str().unwrap(), "--from", "50500"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr
+            .contains("as timesteps the window holds 2 row(s): pass --steps"),
+        "{}",
+        r.stderr
+    );
+    let r = run(&[
+        "summary",
+        csv.to_str().unwrap(),
+        "--from",
+        "50500",
+        "--steps",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let r = run(&["check", d]);
+    assert!(
+        r.stdout.contains("pass --pair CATHODE:ANODE"),
+        "{}",
+        r.stdout
+    );
+    let r = run(&[
+        "sweep",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "--set",
+        "coke.conductivity=1000,2000",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("no material or surface is called \"coke\" (materials: ore, reductant; surfaces: base, electrode)"),
+        "{}",
+        r.stderr
+    );
+}

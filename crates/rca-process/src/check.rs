@@ -154,6 +154,10 @@ pub fn check_first_frame(
         }
     }
     if modes.is_empty() {
+        let _ = writeln!(
+            out,
+            "  no conduction mode to try: pass --pair CATHODE:ANODE, or give [report.modes.\"CATHODE:ANODE\"] in the scene"
+        );
         return Ok(out);
     }
     let (res, _) = evaluate(&cfg, scene, modes, &parsed, &mut cache)?;

@@ -63,7 +63,7 @@ pub enum ReportError {
     #[error("bad window: {0}")]
     BadWindow(String),
     /// No row falls in the window.
-    #[error("{}: no row in the window {window} (the file covers {covered})", path.display())]
+    #[error("{}: no row in the window {window} (the file covers {covered}){hint}", path.display())]
     EmptyWindow {
         /// The file.
         path: PathBuf,
@@ -71,6 +71,8 @@ pub enum ReportError {
         window: String,
         /// What the file has, e.g. `timesteps 0..=100000, 0..=10 s`.
         covered: String,
+        /// A suggestion (`; … pass --steps`), or empty.
+        hint: String,
     },
     /// The column to plot is not in the file.
     #[error("{}: no column {column:?}; numeric columns are {available}", path.display())]

@@ -90,10 +90,35 @@ impl Table {
         }
         let picked: Vec<&Record> = self.records.iter().filter(|r| window.contains(r)).collect();
         if picked.is_empty() {
+            // Bounds in seconds that are timesteps of the file: the --steps flag was forgotten.
+            let as_steps = Window {
+                axis: Axis::Steps,
+                ..*window
+            };
+            let steps = self.records.iter().map(|r| r.timestep as f64);
+            let (lo, hi) = (
+                steps.clone().fold(f64::INFINITY, f64::min),
+                steps.fold(f64::NEG_INFINITY, f64::max),
+            );
+            let among_steps = [window.from, window.to]
+                .into_iter()
+                .flatten()
+                .all(|b| (lo..=hi).contains(&b));
+            let n = match window.axis {
+                Axis::Time if among_steps => {
+                    self.records.iter().filter(|r| as_steps.contains(r)).count()
+                }
+                _ => 0,
+            };
             return Err(ReportError::EmptyWindow {
                 path: self.path.clone(),
                 window: window.describe(),
                 covered: self.covered(),
+                hint: if n > 0 {
+                    format!("; as timesteps the window holds {n} row(s): pass --steps")
+                } else {
+                    String::new()
+                },
             });
         }
         Ok(picked)

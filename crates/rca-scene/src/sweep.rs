@@ -114,6 +114,16 @@ impl Scene {
             message,
         };
         let mut doc: toml::Table = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
+        let doc_names: std::collections::BTreeMap<&str, Vec<String>> = ["materials", "surfaces"]
+            .into_iter()
+            .map(|t| {
+                let v = match doc.get(t) {
+                    Some(toml::Value::Table(x)) => x.keys().cloned().collect(),
+                    _ => Vec::new(),
+                };
+                (t, v)
+            })
+            .collect();
         let parts: Vec<&str> = key.split('.').collect();
         let (last, tables) = parts
             .split_last()
@@ -125,9 +135,22 @@ impl Scene {
                 Some(toml::Value::Table(t)) => t,
                 Some(_) => return Err(parse(format!("{here} is not a table"))),
                 None => {
-                    return Err(parse(format!(
-                        "cannot set {key}: the scene has no [{here}]"
-                    )));
+                    // Name the tables a shorthand could have meant.
+                    let names = |t: &str| -> String {
+                        match doc_names.get(t) {
+                            Some(v) if !v.is_empty() => v.join(", "),
+                            _ => "none".to_string(),
+                        }
+                    };
+                    return Err(parse(if k == 0 {
+                        format!(
+                            "cannot set {key}: the scene has no [{here}] table, and no material or surface is called {here:?} (materials: {}; surfaces: {})",
+                            names("materials"),
+                            names("surfaces")
+                        )
+                    } else {
+                        format!("cannot set {key}: the scene has no [{here}]")
+                    }));
                 }
             };
         }
