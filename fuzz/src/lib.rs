@@ -58,7 +58,11 @@ pub fn for_frames(files: Vec<PathBuf>, mut f: impl FnMut(&RawFrame, bool)) {
                     assert!(raw.timestep > p, "timesteps {p} then {}", raw.timestep);
                 }
                 prev = Some(raw.timestep);
-                assert!(raw.bytes.starts_with(b"ITEM: TIMESTEP"));
+                // A text frame starts at its marker; a VTK frame is its whole file.
+                assert!(
+                    raw.format == rca_dump::FrameFormat::Vtk
+                        || raw.bytes.starts_with(b"ITEM: TIMESTEP")
+                );
                 f(&raw, last);
                 if last {
                     assert!(matches!(series.next_frame(), Ok(None)));
