@@ -422,7 +422,9 @@ fn execute(
         opts.partition = Some((w.rank, w.size));
     }
 
-    let bar = if !a.quiet && std::io::stderr().is_terminal() {
+    // No spinner when the rows go to the same terminal: they would land on its line.
+    let rows_on_terminal = a.output.is_none() && std::io::stdout().is_terminal();
+    let bar = if !a.quiet && std::io::stderr().is_terminal() && !rows_on_terminal {
         let b = ProgressBar::new_spinner();
         b.set_style(
             ProgressStyle::with_template("{spinner} {pos} frames, {per_sec}, {elapsed} {msg}")
