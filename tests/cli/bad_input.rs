@@ -514,3 +514,39 @@ fn small_mistakes_get_a_hint() {
         r.stderr
     );
 }
+
+#[test]
+fn the_same_error_in_every_frame_is_said_once_with_the_count() {
+    // Keywords that do not match the pair dump: every frame fails the same way.
+    let tmp = copy_fixture("liggghts_small");
+    let scene = tmp.path().join("scene.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(
+        &scene,
+        text.replace("pair_keywords = [\"pos\", ", "pair_keywords = ["),
+    )
+    .unwrap();
+    let d = tmp.path().to_str().unwrap();
+    let r = run(&[
+        "process",
+        d,
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert_eq!(r.rows().len(), 3);
+    assert_eq!(
+        r.stderr.matches("the dump names compute column 14").count(),
+        1,
+        "{}",
+        r.stderr
+    );
+    assert!(
+        r.stderr.contains("the same error in 2 more frame(s)"),
+        "{}",
+        r.stderr
+    );
+}

@@ -436,6 +436,9 @@ fn execute(
     };
     let quiet = a.quiet;
     let following = a.follow;
+    // Frame errors already said, by their text without file names and numbers (a layout
+    // mistake gives the same error on every frame): how many more frames had each.
+    let said: std::sync::Mutex<Vec<(String, usize)>> = Default::default();
     let on_event = |ev: RunEvent| match ev {
         RunEvent::Row { timestep } => {
             if let Some(b) = &bar {
@@ -453,16 +456,35 @@ fn execute(
                 }
             }
         }
-        // Never hidden: an error row without its reason is a silent failure.
-        RunEvent::FrameError(w) => match &bar {
-            Some(b) => b.println(format!("error: {w}")),
-            None => say!("error: {w}"),
-        },
+        // Never hidden: an error row without its reason is a silent failure. Said once per
+        // kind, the repeats counted at the end.
+        RunEvent::FrameError(w) => {
+            let key = error_kind(&w);
+            if let Ok(mut said) = said.lock() {
+                if let Some(e) = said.iter_mut().find(|e| e.0 == key) {
+                    e.1 += 1;
+                    return;
+                }
+                said.push((key, 0));
+            }
+            match &bar {
+                Some(b) => b.println(format!("error: {w}")),
+                None => say!("error: {w}"),
+            }
+        }
+    };
+
+    let repeats = || {
+        if let Ok(said) = said.lock() {
+            for (_, more) in said.iter().filter(|e| e.1 > 0) {
+                say!("error: … the same error in {more} more frame(s)");
+            }
+        }
     };
 
     #[cfg(feature = "mpi")]
     if let Some(world) = &mpi_world {
-        return mpi_execute(
+        let r = mpi_execute(
             world,
             a,
             scene,
@@ -473,6 +495,8 @@ fn execute(
             &on_event,
             quiet,
         );
+        repeats();
+        return r;
     }
 
     // Where rows go, and what to do with the file at the end.
@@ -541,7 +565,28 @@ fn execute(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    repeats();
     outcome(result?, quiet)
+}
+
+/// An error message without its file name and with every number as `#`: the same mistake in
+/// every frame (a dropped column, a wrong keyword) gives the same text.
+fn error_kind(msg: &str) -> String {
+    let rest = msg.split_once(": ").map_or(msg, |(_, r)| r);
+    let mut out = String::with_capacity(rest.len());
+    let mut in_num = false;
+    for c in rest.chars() {
+        if c.is_ascii_digit() {
+            if !in_num {
+                out.push('#');
+            }
+            in_num = true;
+        } else {
+            in_num = false;
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// `--follow`: run over whatever complete frames exist, then poll for more.
