@@ -238,16 +238,23 @@ pub fn run(
     // Surfaces touched by no conductive particle in some frame: (first timestep, frames).
     let untouched: std::sync::Mutex<std::collections::BTreeMap<String, (u64, usize)>> =
         Default::default();
+    let evaluated = std::sync::atomic::AtomicUsize::new(0);
     let note_untouched = |res: &crate::FrameResult| {
+        evaluated.fetch_add(1, Ordering::Relaxed);
+        // Each surface once per frame, however many modes use it.
+        let mut names: Vec<&String> = Vec::new();
         for (m, r) in opts.modes.iter().zip(&res.modes) {
             for (name, n) in [(&m.cathode, r.n_cathode), (&m.anode, r.n_anode)] {
-                if n == 0
-                    && let Ok(mut u) = untouched.lock()
-                {
-                    let e = u.entry(name.clone()).or_insert((res.timestep, 0));
-                    e.0 = e.0.min(res.timestep);
-                    e.1 += 1;
+                if n == 0 && !names.contains(&name) {
+                    names.push(name);
                 }
+            }
+        }
+        if let Ok(mut u) = untouched.lock() {
+            for name in names {
+                let e = u.entry(name.clone()).or_insert((res.timestep, 0));
+                e.0 = e.0.min(res.timestep);
+                e.1 += 1;
             }
         }
     };
@@ -446,10 +453,19 @@ pub fn run(
     }
     // Said once per surface: an open circuit from a surface nothing touches is most often a
     // wrong mesh index or position, not physics.
+    let total = evaluated.into_inner();
     for (name, (first, frames)) in untouched.into_inner().unwrap_or_default() {
-        on_event(RunEvent::Warning(format!(
-            "surface {name} is touched by no conductive particle in {frames} frame(s) (first at timestep {first}): its rows are open circuits; check its mesh index or shape (`rca check`)"
-        )));
+        // In every frame it is most likely a wrong mesh index or shape; in some of them an
+        // empty or settling bed.
+        on_event(RunEvent::Warning(if frames >= total {
+            format!(
+                "surface {name} is touched by no conductive particle in {frames} frame(s) (first at timestep {first}): its rows are open circuits; check its mesh index or shape (`rca check`)"
+            )
+        } else {
+            format!(
+                "surface {name} is touched by no conductive particle in {frames} of {total} frame(s) (first at timestep {first}): those rows are open circuits (an empty or settling bed?)"
+            )
+        }));
     }
     Ok(summary)
 }
