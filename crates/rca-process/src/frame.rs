@@ -286,9 +286,10 @@ fn pair_contacts(
     conductive: &[u32],
     pairs: Option<&PairFrame>,
 ) -> Result<Vec<(u32, u32, f64)>, ProcessError> {
-    let periodic = periodic_lengths(atoms)?;
+    // The axes once; the check below needs only their lengths.
+    let axes = periodic_axes(atoms)?;
+    let periodic = axes.map(|a| a.map(|a| a.len));
     let Some(p) = pairs else {
-        let axes = periodic_axes(atoms)?;
         let found = find_pairs_periodic(&atoms.pos, &atoms.radius, conductive, &axes)
             .map_err(|m| frame_err(atoms, m))?;
         return Ok(found.into_iter().map(|c| (c.i, c.j, c.delta)).collect());

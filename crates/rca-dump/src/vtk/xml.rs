@@ -415,7 +415,6 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Points, DumpError> {
     let mut out = Points::default();
     let mut seen_points = false;
     for piece in &p.pieces {
-        let mut n_here = None;
         for raw in piece {
             match raw.place {
                 Place::Points => {
@@ -426,7 +425,6 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Points, DumpError> {
                     out.xyz
                         .extend(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
                     out.xyz_f32 |= raw.ty == Scalar::F32;
-                    n_here = Some(v.len() / 3);
                     seen_points = true;
                 }
                 Place::PointData | Place::CellData => {
@@ -448,7 +446,6 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Points, DumpError> {
                 _ => {}
             }
         }
-        let _ = n_here;
     }
     if !seen_points && !p.pieces.iter().all(Vec::is_empty) {
         return Err(err(path, "the VTK file has no Points"));
