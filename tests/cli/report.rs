@@ -58,6 +58,44 @@ fn summary_of_a_process_run_matches_a_hand_computation() {
     assert_eq!((sym["n"].as_str(), sym["n_excluded"].as_str()), ("2", "1"));
     let e = run(&["summary", csv.to_str().unwrap(), "--from", "100"]);
     assert_eq!(e.code, 2);
+    // --column picks the columns, in the asked order, and the same rows as without it.
+    let picked = run(&[
+        "summary",
+        csv.to_str().unwrap(),
+        "--column",
+        "n_particles",
+        "--column",
+        "resistance_full_ohm",
+    ]);
+    assert_eq!(picked.code, 0, "{}", picked.stderr);
+    let picked = picked.rows();
+    let cols: Vec<(&str, &str)> = picked
+        .iter()
+        .map(|r| (r["mode"].as_str(), r["column"].as_str()))
+        .collect();
+    assert_eq!(
+        cols[..4],
+        [
+            ("electrode:base", "n_particles"),
+            ("electrode:base", "resistance_full_ohm"),
+            ("electrode:base", "conductance_full_S"),
+            (
+                "electrode:base",
+                "resistance_full_from_mean_conductance_ohm"
+            ),
+        ]
+    );
+    assert_eq!(cols.len(), 8, "{cols:?}");
+    for r in &picked {
+        assert!(all.contains(r), "{r:?} is not a row of the full summary");
+    }
+    let e = run(&["summary", csv.to_str().unwrap(), "--column", "resistance"]);
+    assert_eq!(e.code, 2);
+    assert!(
+        e.stderr.contains("no column \"resistance\"") && e.stderr.contains("resistance_full_ohm"),
+        "{}",
+        e.stderr
+    );
 }
 
 #[test]
@@ -141,4 +179,7 @@ fn check_inspect_completions_and_help() {
         }
     }
     assert!(run(&["--help"]).stdout.contains("Exit codes"));
+    // A sweep's CSV is always long: its help offers no --long that would do nothing.
+    assert!(!run(&["sweep", "--help"]).stdout.contains("--long"));
+    assert!(run(&["process", "--help"]).stdout.contains("--long"));
 }

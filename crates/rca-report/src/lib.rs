@@ -21,6 +21,6 @@ mod window;
 pub use error::ReportError;
 pub use plot::{ImageFormat, PlotOptions, PlotReport, SkipCounts, plot};
 pub use stats::Stats;
-pub use summary::{SUMMARY_COLUMNS, SummaryRow, summarize, write_summary_csv};
+pub use summary::{SUMMARY_COLUMNS, SummaryRow, pick_columns, summarize, write_summary_csv};
 pub use table::{Format, Group, GroupKey, Record, Table};
 pub use window::{Axis, Window};

@@ -122,6 +122,61 @@ pub fn summarize(table: &Table, window: &Window) -> Result<Vec<SummaryRow>, Repo
     Ok(rows)
 }
 
+/// Keep the rows of the columns named in `names` (`rca summary --column`), in the order of
+/// `names`, each group's rows together. A name is a numeric column of the file or one of the
+/// derived rows (`conductance…_S`, `resistance…_from_mean_conductance_ohm`); naming a
+/// resistance column brings its two derived rows with it. A name that is neither is an error
+/// that lists what there is. An empty `names` keeps every row.
+pub fn pick_columns(
+    table: &Table,
+    rows: Vec<SummaryRow>,
+    names: &[String],
+) -> Result<Vec<SummaryRow>, ReportError> {
+    if names.is_empty() {
+        return Ok(rows);
+    }
+    // Each asked-for name → the row columns it stands for.
+    let mut wanted: Vec<Vec<String>> = Vec::with_capacity(names.len());
+    for name in names {
+        if table.columns.iter().any(|c| c == name) {
+            let mut set = vec![name.clone()];
+            if let Some((g, r)) = conductance_names(name) {
+                set.extend([g, r]);
+            }
+            wanted.push(set);
+        } else if table
+            .columns
+            .iter()
+            .filter_map(|c| conductance_names(c))
+            .any(|(g, r)| &g == name || &r == name)
+        {
+            wanted.push(vec![name.clone()]);
+        } else {
+            let mut available = table.columns.clone();
+            available.extend(
+                table
+                    .columns
+                    .iter()
+                    .filter_map(|c| conductance_names(c))
+                    .flat_map(|(g, r)| [g, r]),
+            );
+            return Err(ReportError::NoColumn {
+                path: table.path.clone(),
+                column: name.clone(),
+                available: available.join(", "),
+            });
+        }
+    }
+    let rank = |column: &str| wanted.iter().flatten().position(|w| w == column);
+    let mut kept: Vec<(usize, usize, SummaryRow)> = rows
+        .into_iter()
+        .filter_map(|row| rank(&row.column).map(|k| (row.group, k, row)))
+        .collect();
+    // Stable: groups in their order, then the order of `names`.
+    kept.sort_by_key(|&(group, k, _)| (group, k));
+    Ok(kept.into_iter().map(|(_, _, row)| row).collect())
+}
+
 /// Statistics of `values` and the error of their mean (over the finite values, in order).
 fn stats_and_error(values: &[f64]) -> (Stats, Option<MeanError>) {
     let stats = Stats::of(values);
@@ -309,6 +364,46 @@ mod tests {
              q,0.5,e:b,resistance_ohm,1,0,7.0,,7.0,7.0,1,1,0.1,0.1,,,,\n\
              q,0.5,e:b,conductance_S,1,0,0.14285714285714285,,0.14285714285714285,0.14285714285714285,1,1,0.1,0.1,,,,\n\
              q,0.5,e:b,resistance_from_mean_conductance_ohm,1,0,7.0,,,,1,1,0.1,0.1,,,,\n"
+        );
+    }
+
+    #[test]
+    fn picked_columns_in_asked_order_with_derived_rows() {
+        let t = Table::parse(Path::new("s.csv"), LONG).expect("parses");
+        let rows = summarize(&t, &Window::default()).expect("summary");
+        let pick = |names: &[&str]| {
+            let names: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+            pick_columns(&t, rows.clone(), &names).map(|rows| {
+                rows.iter()
+                    .map(|r| format!("{}:{}", r.group, r.column))
+                    .collect::<Vec<_>>()
+            })
+        };
+        assert_eq!(
+            pick(&["n_particles", "resistance_ohm"]).expect("known"),
+            [
+                "0:n_particles",
+                "0:resistance_ohm",
+                "0:conductance_S",
+                "0:resistance_from_mean_conductance_ohm",
+                "1:n_particles",
+                "1:resistance_ohm",
+                "1:conductance_S",
+                "1:resistance_from_mean_conductance_ohm",
+            ]
+        );
+        assert_eq!(
+            pick(&["conductance_S"]).expect("derived"),
+            ["0:conductance_S", "1:conductance_S"]
+        );
+        assert_eq!(pick(&[]).expect("all").len(), rows.len());
+        let err = pick(&["resistance_full_ohm"])
+            .expect_err("unknown")
+            .to_string();
+        assert!(
+            err.contains("no column \"resistance_full_ohm\"")
+                && err.contains("resistance_ohm, n_particles, conductance_S"),
+            "{err}"
         );
     }
 

@@ -131,6 +131,17 @@ fn sweep_png_and_svg() {
         svg.contains("mean ± sd over 1–5.5 s"),
         "window not in the legend"
     );
+    // With the parameters' units (as `rca plot` passes them) they label the x axes.
+    let with_units = PlotOptions {
+        parameter_units: vec![(
+            "materials.reductant.conductivity".to_string(),
+            "S/m".to_string(),
+        )],
+        ..opts.clone()
+    };
+    plot(&t, &svg_path, &with_units).expect("plot");
+    let svg = std::fs::read_to_string(&svg_path).expect("svg written");
+    assert!(svg.contains("materials.reductant.conductivity (S/m, log scale)"));
     // The wide layout of the same sweep draws the same points.
     let wide = plot(&table("sweep_wide.csv"), &svg_path, &opts).expect("plot");
     assert_eq!(wide.points, report.points);
@@ -151,6 +162,7 @@ fn options_size_title_column_and_steps_window() {
         },
         title: Some("my title".to_string()),
         size: Some((800, 500)),
+        parameter_units: Vec::new(),
     };
     plot(&t, &path, &opts).expect("plot");
     let svg = std::fs::read_to_string(&path).expect("svg");

@@ -14,4 +14,4 @@ mod sweep;
 pub use file::SceneError;
 pub use geometry::{CylinderGeom, ElectrodeGeom, Geometry, PlaneGeom};
 pub use resolved::{DumpSpec, ElectrodeContact, Material, NetworkSpec, Report, Scene, Surface};
-pub use sweep::{SweepSpec, parse_sweep, parse_values};
+pub use sweep::{SweepSpec, key_unit, parse_sweep, parse_values};

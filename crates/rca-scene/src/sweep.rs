@@ -37,6 +37,28 @@ pub fn parse_sweep(scene: &Scene, spec: &str) -> Result<SweepSpec, String> {
     Ok(SweepSpec { key, values })
 }
 
+/// The unit of a scene key's value, for axis labels: `S/m`, `Pa`, `m`, `s`, `Ω·m²`,
+/// `dimensionless`, or `None` for a key this table does not know. The units are those of
+/// docs/scene.md; a key is matched by its last part (and a film by its table).
+pub fn key_unit(key: &str) -> Option<&'static str> {
+    let mut parts = key.split('.');
+    let first = parts.next().unwrap_or_default();
+    let last = key.rsplit('.').next().unwrap_or_default();
+    if first == "network" && parts.next() == Some("films") {
+        return Some("Ω·m²");
+    }
+    Some(match last {
+        "conductivity" => "S/m",
+        "youngs_modulus" | "sim_youngs_modulus" => "Pa",
+        "poisson_ratio" | "sim_poisson_ratio" => "dimensionless",
+        "length_scale" | "parallel" | "series" | "contact_mismatch_tolerance" => "dimensionless",
+        "dt" => "s",
+        // Lengths: a material's radius and the scalar ones of the surfaces' geometry.
+        "radius" | "tip_z" => "m",
+        _ => return None,
+    })
+}
+
 fn number(s: &str) -> Result<f64, String> {
     let v: f64 = s
         .trim()
@@ -175,6 +197,27 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn units_of_keys() {
+        for (key, unit) in [
+            ("materials.reductant.conductivity", Some("S/m")),
+            ("materials.ore.youngs_modulus", Some("Pa")),
+            (
+                "surfaces.electrode.sim_poisson_ratio",
+                Some("dimensionless"),
+            ),
+            ("simulation.youngs_modulus", Some("Pa")),
+            ("network.films.\"coke:electrode\"", Some("Ω·m²")),
+            ("network.scale.length_scale", Some("dimensionless")),
+            ("dump.dt", Some("s")),
+            ("materials.coke.radius", Some("m")),
+            ("surfaces.electrode.electrode.tip_z", Some("m")),
+            ("materials.coke.colour", None),
+        ] {
+            assert_eq!(key_unit(key), unit, "{key}");
+        }
+    }
 
     #[test]
     fn value_lists() {

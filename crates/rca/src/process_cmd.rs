@@ -38,10 +38,6 @@ pub struct RunArgs {
     /// solved per mode). Comes after --cathode/--anode when both are given.
     #[arg(long = "pair", value_name = "CATHODE:ANODE")]
     pairs: Vec<String>,
-    /// One line per timestep and mode (with a `mode` column) instead of one column group per
-    /// mode.
-    #[arg(long)]
-    long: bool,
     /// Scene file [default: DUMPS/scene.toml, or next to the file or glob].
     #[arg(long)]
     scene: Option<PathBuf>,
@@ -96,6 +92,10 @@ pub struct RunArgs {
 pub struct ProcessArgs {
     #[command(flatten)]
     run: RunArgs,
+    /// One line per timestep and mode (with a `mode` column) instead of one column group per
+    /// mode. (`rca sweep` always writes this layout, with `parameter,value` before `mode`.)
+    #[arg(long)]
+    long: bool,
     /// Also write ParaView files (particles with potential and current, contacts as lines
     /// carrying their current, a .pvd time collection per mode) into this directory.
     #[arg(long, value_name = "DIR")]
@@ -194,7 +194,7 @@ fn parse_modes(mut modes: Vec<Mode>, pairs: &[String], scene: &Scene) -> Result<
     Ok(modes)
 }
 
-fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize, sweep: bool) -> Result<RunOptions> {
+fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize, long: bool) -> Result<RunOptions> {
     if !(a.tolerance.is_finite() && a.tolerance > 0.0) {
         anyhow::bail!("--tolerance must be positive, got {}", a.tolerance);
     }
@@ -206,11 +206,7 @@ fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize, sweep: bool) -> Result
     }
     Ok(RunOptions {
         modes,
-        layout: if a.long || sweep {
-            Layout::Long
-        } else {
-            Layout::Wide
-        },
+        layout: if long { Layout::Long } else { Layout::Wide },
         timings: a.timings,
         batch: threads,
         solve: rca_solver::SolveOptions {
@@ -232,7 +228,7 @@ fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize, sweep: bool) -> Result
 pub fn process(args: ProcessArgs) -> Result<ExitCode> {
     let loaded = load_scene(&args.run)?;
     let modes = modes(&args.run, &loaded.scene)?;
-    execute(&args.run, &loaded, modes, Vec::new(), args.vtk)
+    execute(&args.run, &loaded, modes, Vec::new(), args.long, args.vtk)
 }
 
 /// `rca sweep`.
@@ -251,7 +247,7 @@ pub fn sweep(args: SweepArgs) -> Result<ExitCode> {
             });
         }
     }
-    execute(&args.run, &loaded, modes, variants, None)
+    execute(&args.run, &loaded, modes, variants, true, None)
 }
 
 /// How far an earlier output got: its complete length in bytes and last complete timestep.
@@ -345,6 +341,7 @@ fn execute(
     loaded: &Loaded,
     modes: Vec<Mode>,
     variants: Vec<Variant>,
+    long: bool,
     vtk: Option<PathBuf>,
 ) -> Result<ExitCode> {
     let scene = &loaded.scene;
@@ -364,7 +361,7 @@ fn execute(
         .build()
         .context("starting worker threads")?;
     let sweep = !variants.is_empty();
-    let mut opts = options(a, modes, pool.current_num_threads(), sweep)?;
+    let mut opts = options(a, modes, pool.current_num_threads(), long || sweep)?;
     // The key columns of each line of one frame, in the order the run writes them.
     let mut frame_keys: Vec<Vec<String>> = Vec::new();
     let sweep_keys: Vec<Option<(String, f64)>> = if variants.is_empty() {

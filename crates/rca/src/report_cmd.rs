@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 use rca_report::{
-    Axis, PlotOptions, Table, Window, plot as draw_plot, summarize, write_summary_csv,
+    Axis, PlotOptions, Table, Window, pick_columns, plot as draw_plot, summarize, write_summary_csv,
 };
 
 /// The window options shared by both commands.
@@ -43,6 +43,11 @@ pub(crate) struct SummaryArgs {
     /// Write the summary CSV here instead of stdout.
     #[arg(short, long)]
     output: Option<PathBuf>,
+    /// Only this column (repeat for more, in this order): a numeric column of the CSV, or a
+    /// derived `conductance…_S` / `resistance…_from_mean_conductance_ohm` row; a resistance
+    /// column brings its two derived rows [default: every numeric column].
+    #[arg(long = "column", value_name = "NAME")]
+    columns: Vec<String>,
 }
 
 /// `rca plot`.
@@ -81,7 +86,11 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 /// Window statistics of every numeric column, as CSV on stdout or `-o`.
 pub(crate) fn summary(args: SummaryArgs) -> Result<()> {
     let table = Table::read(&args.csv)?;
-    let rows = summarize(&table, &args.window.window())?;
+    let rows = pick_columns(
+        &table,
+        summarize(&table, &args.window.window())?,
+        &args.columns,
+    )?;
     match &args.output {
         Some(path) => {
             let file = std::fs::File::create(path)
@@ -98,6 +107,19 @@ pub(crate) fn summary(args: SummaryArgs) -> Result<()> {
     Ok(())
 }
 
+/// The unit of each swept parameter of a sweep's CSV that rca-scene knows.
+fn parameter_units(table: &Table) -> Vec<(String, String)> {
+    let mut units: Vec<(String, String)> = Vec::new();
+    for key in table.groups.iter().filter_map(|g| g.key.parameter.as_ref()) {
+        if let Some(unit) = rca_scene::key_unit(key)
+            && !units.iter().any(|(k, _)| k == key)
+        {
+            units.push((key.clone(), unit.to_string()));
+        }
+    }
+    units
+}
+
 /// Draw the CSV as PNG or SVG; left-out frames are reported on stderr.
 pub(crate) fn plot(args: PlotArgs) -> Result<()> {
     let table = Table::read(&args.csv)?;
@@ -106,6 +128,7 @@ pub(crate) fn plot(args: PlotArgs) -> Result<()> {
         window: args.window.window(),
         title: args.title.clone(),
         size: args.size,
+        parameter_units: parameter_units(&table),
     };
     let report = draw_plot(&table, &args.output, &opts)?;
     let mut err = std::io::stderr().lock();

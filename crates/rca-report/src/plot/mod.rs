@@ -61,6 +61,9 @@ pub struct PlotOptions {
     pub title: Option<String>,
     /// Image size in pixels [default: 1200 × 700; sweeps 1200 × 480 per row of panels].
     pub size: Option<(u32, u32)>,
+    /// Units of swept parameters, `(key, unit)`, shown on a sweep's x axes (this crate reads
+    /// only the CSV, which does not carry them; `rca plot` takes them from rca-scene).
+    pub parameter_units: Vec<(String, String)>,
 }
 
 impl Default for PlotOptions {
@@ -70,6 +73,7 @@ impl Default for PlotOptions {
             window: Window::default(),
             title: None,
             size: None,
+            parameter_units: Vec::new(),
         }
     }
 }
@@ -161,7 +165,7 @@ pub fn plot(table: &Table, path: &Path, opts: &PlotOptions) -> Result<PlotReport
     };
     font::ensure_registered().map_err(draw_err)?;
     if table.format == Format::Sweep {
-        let data = sweep::prepare(table, column, &opts.window)?;
+        let data = sweep::prepare(table, column, &opts.window, &opts.parameter_units)?;
         let size = opts.size.unwrap_or((1200, 480 * data.panel_rows() + 60));
         render::render(path, format, size, &title, &data)?;
         Ok(data.report(path))

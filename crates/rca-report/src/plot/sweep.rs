@@ -41,6 +41,8 @@ struct Line {
 #[derive(Clone, Debug, PartialEq)]
 struct Panel {
     parameter: String,
+    /// The parameter's unit for the axis label (`S/m`), if the caller knows it.
+    unit: Option<String>,
     lines: Vec<Line>,
     log_x: bool,
     x_range: (f64, f64),
@@ -58,7 +60,13 @@ pub(crate) struct Sweep {
 }
 
 /// Means of `column` over `window` for every (parameter, value, mode).
-pub(crate) fn prepare(table: &Table, column: usize, window: &Window) -> Result<Sweep, ReportError> {
+/// `units` are the parameters' units, `(key, unit)`, for the x labels.
+pub(crate) fn prepare(
+    table: &Table,
+    column: usize,
+    window: &Window,
+    units: &[(String, String)],
+) -> Result<Sweep, ReportError> {
     let picked = table.select(window)?;
     let window_text = if picked.iter().all(|r| r.time_s.is_some()) {
         let t: Vec<f64> = picked.iter().filter_map(|r| r.time_s).collect();
@@ -104,6 +112,10 @@ pub(crate) fn prepare(table: &Table, column: usize, window: &Window) -> Result<S
             None => {
                 panels.push(Panel {
                     parameter: parameter.clone(),
+                    unit: units
+                        .iter()
+                        .find(|(k, _)| k == parameter)
+                        .map(|(_, u)| u.clone()),
                     lines: Vec::new(),
                     log_x: false,
                     x_range: (0.0, 1.0),
@@ -155,8 +167,7 @@ pub(crate) fn prepare(table: &Table, column: usize, window: &Window) -> Result<S
         let (lo, hi) = min_max(&xs);
         panel.log_x = lo > 0.0 && (hi / lo).log10() > LOG_DECADES;
         panel.x_range = if panel.log_x {
-            let f = (hi / lo).powf(0.05);
-            (lo / f, hi * f)
+            log_range(lo, hi)
         } else {
             padded((lo, hi), 0.05, 0.05)
         };
@@ -181,6 +192,23 @@ pub(crate) fn prepare(table: &Table, column: usize, window: &Window) -> Result<S
         y,
         skipped,
     })
+}
+
+/// A log axis's range for values `lo..=hi` (> 0). plotters puts the first key point, hence
+/// the first label, at the first power of ten inside the range, so a range that started
+/// between powers of ten would leave the smallest value left of every label: it starts at the
+/// power of ten at or below `lo` instead, or, when `lo` is one, 5 % of the span below it so
+/// that its marker is not cut by the axis. The top end is padded by the same 5 %.
+fn log_range(lo: f64, hi: f64) -> (f64, f64) {
+    let pad = (hi / lo).powf(0.05);
+    let decade = 10f64.powf(lo.log10().floor());
+    // Within a part in 1e9 of a power of ten counts as on it (log10 and powf round).
+    let start = if lo <= decade * (1.0 + 1e-9) {
+        lo / pad
+    } else {
+        decade
+    };
+    (start, hi * pad)
 }
 
 impl Sweep {
@@ -270,10 +298,11 @@ where
         .y_label_area_size(45 + tick_label_width(y0, y1, 16.0))
         .build_cartesian_2d(x_spec, y0..y1)
         .map_err(e)?;
-    let x_desc = if panel.log_x {
-        format!("{} (log scale)", panel.parameter)
-    } else {
-        panel.parameter.clone()
+    let x_desc = match (&panel.unit, panel.log_x) {
+        (Some(unit), true) => format!("{} ({unit}, log scale)", panel.parameter),
+        (Some(unit), false) => format!("{} ({unit})", panel.parameter),
+        (None, true) => format!("{} (log scale)", panel.parameter),
+        (None, false) => panel.parameter.clone(),
     };
     chart
         .configure_mesh()
@@ -333,4 +362,24 @@ where
         .draw()
         .map_err(e)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log_range;
+
+    #[test]
+    fn log_range_starts_at_or_below_a_power_of_ten() {
+        // 300 … 1e5: from 100, so the first label (1e2) is left of the first point.
+        let (a, b) = log_range(300.0, 1e5);
+        assert_eq!(a, 100.0);
+        assert!((b / (1e5 * (1e5f64 / 300.0).powf(0.05)) - 1.0).abs() < 1e-15);
+        // 100 … 1e5: the first point is on the first label; 5 % of the span of padding.
+        let (a, _) = log_range(100.0, 1e5);
+        assert!((a - 100.0 / 1000f64.powf(0.05)).abs() < 1e-12);
+        // Rounding of the power itself does not push the start down a decade.
+        assert_eq!(log_range(2.5e-7, 1e-4).0, 1e-7);
+        let (a, _) = log_range(1e-3 * (1.0 + 1e-12), 5.0);
+        assert!(a < 1e-3 && a > 5e-4, "{a}");
+    }
 }
