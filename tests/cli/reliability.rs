@@ -330,6 +330,68 @@ fn follow_with_idle_exit_into_a_file() {
 }
 
 #[test]
+fn follow_warns_about_an_untouched_surface_once_over_all_polls() {
+    // A settling bed, as a furnace run's first dump: the top plane is touched only from the
+    // second frame on, which arrives on a later poll. Said once at the end, over both frames.
+    let r = 0.01;
+    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
+    let dir = scratch(
+        &plane_scene(ONE_MATERIAL, 0.0, top, ""),
+        &[two_sphere_frame(0, 3e-4)],
+    );
+    let d = dir.path().to_str().unwrap();
+    let out = dir.path().join("live.csv");
+    let child = rca()
+        .args([
+            "process",
+            d,
+            "--cathode",
+            "bottom",
+            "--anode",
+            "top",
+            "--follow",
+            "--poll",
+            "0.05",
+            "--idle-exit",
+            "1.5",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut seen = 0;
+    for _ in 0..200 {
+        seen = std::fs::read_to_string(&out).map_or(0, |t| t.lines().count());
+        if seen == 2 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(25));
+    }
+    assert_eq!(seen, 2, "header and the first row while following");
+    std::fs::write(
+        dir.path().join("dump_1.liggghts"),
+        two_sphere_frame(5, 1e-5),
+    )
+    .unwrap();
+    let done = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(0), "{stderr}");
+    let rows = parse_csv(&std::fs::read_to_string(&out).unwrap());
+    let status: Vec<&str> = rows.iter().map(|r| r["status"].as_str()).collect();
+    assert_eq!(status, ["open", "ok"]);
+    assert_eq!(
+        stderr.matches("touched by no conductive particle").count(),
+        1,
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("surface top is touched by no conductive particle in 1 of 2 frame(s) (first at timestep 0)"),
+        "{stderr}"
+    );
+}
+
+#[test]
 fn output_files_are_never_lost_or_mixed() {
     let d = fixture("liggghts_furnace_tiny");
     let d = d.to_str().unwrap();

@@ -25,5 +25,5 @@ pub use row::{
     CSV_COLUMNS, FRAME_COLUMNS, FrameResult, Layout, MODE_COLUMNS, ModeResult, Status,
     TIMING_COLUMNS, Table, Timings, fmt_f64,
 };
-pub use run::{RunEvent, RunOptions, RunSummary, Variant, run};
+pub use run::{RunEvent, RunOptions, RunSummary, Untouched, Variant, run};
 pub use vtk::VtkSeries;

@@ -112,6 +112,51 @@ pub struct RunSummary {
     pub interrupted: bool,
     /// Timestep of the last frame written.
     pub last_timestep: Option<u64>,
+    /// Surfaces that no conductive particle touched, for the caller to warn about once
+    /// ([`Untouched::warnings`]) after all its runs (a `--follow` is many).
+    pub untouched: Untouched,
+}
+
+/// Which surfaces no conductive particle touched, in how many of the evaluated frames.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Untouched {
+    /// Frames evaluated (read and solved, open circuits included).
+    pub frames: usize,
+    /// Per surface: the first timestep and the number of frames in which it was untouched.
+    pub surfaces: std::collections::BTreeMap<String, (u64, usize)>,
+}
+
+impl Untouched {
+    /// Add another run's counts (the next poll of a `--follow`).
+    pub fn merge(&mut self, other: Untouched) {
+        self.frames += other.frames;
+        for (name, (first, frames)) in other.surfaces {
+            let e = self.surfaces.entry(name).or_insert((first, 0));
+            e.0 = e.0.min(first);
+            e.1 += frames;
+        }
+    }
+
+    /// One warning per untouched surface. An open circuit from a surface nothing touches is
+    /// most often a wrong mesh index or position, not physics: untouched in every frame, that
+    /// is what the warning points to; in some frames only, an empty or settling bed.
+    pub fn warnings(&self) -> Vec<String> {
+        let total = self.frames;
+        self.surfaces
+            .iter()
+            .map(|(name, &(first, frames))| {
+                if frames >= total {
+                    format!(
+                        "surface {name} is touched by no conductive particle in {frames} frame(s) (first at timestep {first}): its rows are open circuits; check its mesh index or shape (`rca check`)"
+                    )
+                } else {
+                    format!(
+                        "surface {name} is touched by no conductive particle in {frames} of {total} frame(s) (first at timestep {first}): those rows are open circuits (an empty or settling bed?)"
+                    )
+                }
+            })
+            .collect()
+    }
 }
 
 /// A local-dump series read in step with the atom frames.
@@ -451,22 +496,10 @@ pub fn run(
             None => break,
         }
     }
-    // Said once per surface: an open circuit from a surface nothing touches is most often a
-    // wrong mesh index or position, not physics.
-    let total = evaluated.into_inner();
-    for (name, (first, frames)) in untouched.into_inner().unwrap_or_default() {
-        // In every frame it is most likely a wrong mesh index or shape; in some of them an
-        // empty or settling bed.
-        on_event(RunEvent::Warning(if frames >= total {
-            format!(
-                "surface {name} is touched by no conductive particle in {frames} frame(s) (first at timestep {first}): its rows are open circuits; check its mesh index or shape (`rca check`)"
-            )
-        } else {
-            format!(
-                "surface {name} is touched by no conductive particle in {frames} of {total} frame(s) (first at timestep {first}): those rows are open circuits (an empty or settling bed?)"
-            )
-        }));
-    }
+    summary.untouched = Untouched {
+        frames: evaluated.into_inner(),
+        surfaces: untouched.into_inner().unwrap_or_default(),
+    };
     Ok(summary)
 }
 

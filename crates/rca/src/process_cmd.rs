@@ -563,7 +563,13 @@ fn execute(
         b.finish_and_clear();
     }
     repeats();
-    outcome(result?, quiet)
+    let summary = result?;
+    if !quiet {
+        for w in summary.untouched.warnings() {
+            say!("warning: {w}");
+        }
+    }
+    outcome(summary, quiet)
 }
 
 /// An error message without its file name and with every number as `#`: the same mistake in
@@ -611,6 +617,7 @@ fn follow(
                 opts.header = false;
                 total.rows += s.rows;
                 total.failed += s.failed;
+                total.untouched.merge(s.untouched);
                 if let Some(t) = s.last_timestep {
                     opts.after = Some(t);
                     total.last_timestep = Some(t);
@@ -829,6 +836,12 @@ fn mpi_execute(
     }
     summary.failed += others.failed;
     summary.rows += others.rows;
+    // Each rank counts its own frames (a rank's untouched surfaces are its frames' news).
+    if !quiet {
+        for w in summary.untouched.warnings() {
+            say!("warning: {w}");
+        }
+    }
     outcome(summary, quiet || world.rank != 0)
 }
 
