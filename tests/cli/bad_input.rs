@@ -324,28 +324,48 @@ fn a_run_stopped_by_a_bad_frame_says_nothing_of_the_frames_after_it() {
 }
 
 #[test]
-fn timesteps_that_restart_in_one_file_are_named_as_such() {
+fn timesteps_that_restart_in_one_file_keep_the_later_frames() {
     // The two frames of the tiny fixture's multi-frame file, in reverse order (what
-    // `reset_timestep` after a minimisation leaves): the frame before the restart is written,
-    // the message speaks of one file, and `rca inspect` reports the restart.
+    // `reset_timestep` after a minimisation, or a restarted run appending, leaves): the frame
+    // after the restart supersedes the one before it, which is left out with a warning naming
+    // file and line; `rca inspect` reports the restart.
     let tmp = copy_fixture("liggghts_tiny");
     let f = tmp.path().join("atoms.liggghts");
     let t = std::fs::read_to_string(&f).unwrap();
     let second = t[10..].find("ITEM: TIMESTEP").unwrap() + 10;
-    std::fs::write(&f, format!("{}{}", &t[second..], &t[..second])).unwrap();
+    let reversed = format!("{}{}", &t[second..], &t[..second]);
+    let restart_line = t[second..].lines().count() + 1;
+    std::fs::write(&f, &reversed).unwrap();
     let d = tmp.path().to_str().unwrap();
     let r = run(&["process", d, "--cathode", "electrode", "--anode", "base"]);
-    assert_eq!(r.code, 2, "{}", r.stderr);
-    assert_eq!(r.rows().len(), 1);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let rows = r.rows();
+    // The frame read is the one after the restart: the file's earlier timestep.
+    let first_step: u64 = t.lines().nth(1).unwrap().trim().parse().unwrap();
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0]["timestep"], first_step.to_string());
+    let original = run(&[
+        "process",
+        fixture("liggghts_tiny").to_str().unwrap(),
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+    ]);
+    assert_eq!(r.stdout.lines().nth(1), original.stdout.lines().nth(1));
     assert!(
-        r.stderr
-            .contains("earlier in the same file: the timesteps restart"),
+        r.stderr.contains(&format!(
+            "atoms.liggghts: the frame at timestep {} (line 1) left out: the timesteps restart at line {restart_line} (timestep {first_step})",
+            reversed.lines().nth(1).unwrap().trim()
+        )),
         "{}",
         r.stderr
     );
     let r = run(&["inspect", f.to_str().unwrap()]);
     assert!(
-        r.stdout.contains("problem: the timesteps restart at line"),
+        r.stdout.contains(&format!(
+            "note: the timesteps restart at line {restart_line}"
+        )),
         "{}",
         r.stdout
     );

@@ -177,15 +177,16 @@ fn bad_input_corpus() {
             message: "atoms_50500.liggghts: timestep 50500: the atom dump has no radius column, and materials.ore (type 2) gives no `radius` (m)",
         },
         Case {
+            // As a run restarted into files of its own leaves: the later file is read.
             name: "timestep duplicated across files",
             edit: Box::new(|d| {
                 rewrite(d, "atoms_50500.liggghts", |t| {
                     t.replacen("\n50500\n", "\n50000\n", 1)
                 })
             }),
-            code: 2,
-            statuses: &["ok"],
-            message: "atoms_50500.liggghts: timestep 50000: frame (line 1) does not come after timestep 50000 of",
+            code: 0,
+            statuses: &["ok", "ok"],
+            message: "atoms_50000.liggghts: the frame at timestep 50000 (line 1) left out: atoms_50500.liggghts starts at timestep 50000 and is read instead (a restarted run?)",
         },
         Case {
             name: "atom frame without its pair frame",

@@ -250,3 +250,94 @@ fn same_bytes_for_any_thread_count_and_file_layout() {
         reference
     );
 }
+
+/// The frames of a LIGGGHTS text dump, as text, in file order.
+fn frames_of(text: &str) -> Vec<&str> {
+    let mut starts: Vec<usize> = text.match_indices("ITEM: TIMESTEP").map(|m| m.0).collect();
+    starts.push(text.len());
+    starts.windows(2).map(|w| &text[w[0]..w[1]]).collect()
+}
+
+#[test]
+fn a_restarted_run_is_read_from_its_restart_on() {
+    // fixtures/liggghts_restart: frames 50000..51500, then a run restarted from 51000 appended
+    // 51000..52000 to the same files (dump_modify append yes); run2/ holds its frames alone.
+    // rca reads 50000 and 50500 of the first run and 51000..52000 of the restarted one:
+    // those rows are byte for byte the rows of run2/ (granular restarts are not exact, so
+    // 51500 of the first run differs in its digits from 51500 of the second).
+    let d = fixture("liggghts_restart");
+    let all = run(&[
+        "process",
+        d.to_str().unwrap(),
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+    ]);
+    assert_eq!(all.code, 0, "{}", all.stderr);
+    let run2 = process(d.join("run2").to_str().unwrap(), &[]);
+    let lines: Vec<&str> = all.stdout.lines().collect();
+    let steps: Vec<&str> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(steps, ["50000", "50500", "51000", "51500", "52000"]);
+    assert_eq!(lines[3..], run2.stdout.lines().collect::<Vec<_>>()[1..]);
+    for file in ["atoms.liggghts", "pairs.local", "walls.local"] {
+        assert!(
+            all.stderr.contains(&format!(
+                "{file}: 2 frames at timesteps 51000..=51500 (from line"
+            )) && all
+                .stderr
+                .contains("left out: the timesteps restart at line"),
+            "{}",
+            all.stderr
+        );
+    }
+    // The same run as a restarted run dumping to files of its own, the first run's last frame
+    // cut short by the crash: the later file supersedes from its first timestep on, and the
+    // cut frame is never read.
+    let tmp = tempfile::tempdir().unwrap();
+    let mut scene = std::fs::read_to_string(d.join("scene.toml")).unwrap();
+    for (file, stem, ext) in [
+        ("atoms.liggghts", "atoms", "liggghts"),
+        ("pairs.local", "pairs", "local"),
+        ("walls.local", "walls", "local"),
+    ] {
+        let text = std::fs::read_to_string(d.join(file)).unwrap();
+        let frames = frames_of(&text);
+        assert_eq!(frames.len(), 7, "{file}");
+        let last = frames[3];
+        let first_run = format!("{}{}", frames[..3].concat(), &last[..last.len() / 2]);
+        std::fs::write(tmp.path().join(format!("{stem}_1.{ext}")), first_run).unwrap();
+        std::fs::write(
+            tmp.path().join(format!("{stem}_2.{ext}")),
+            frames[4..].concat(),
+        )
+        .unwrap();
+        scene = scene.replace(&format!("\"{file}\""), &format!("\"{stem}_*.{ext}\""));
+    }
+    std::fs::write(tmp.path().join("scene.toml"), scene).unwrap();
+    for stl in ["floor.stl", "electrode.stl"] {
+        std::fs::copy(d.join(stl), tmp.path().join(stl)).unwrap();
+    }
+    let split = run(&[
+        "process",
+        tmp.path().to_str().unwrap(),
+        "--cathode",
+        "electrode",
+        "--anode",
+        "base",
+    ]);
+    assert_eq!(split.code, 0, "{}", split.stderr);
+    assert_eq!(split.stdout, all.stdout);
+    assert!(
+        split.stderr.contains(
+            "atoms_1.liggghts: 2 frames at timesteps 51000..=51500 (from line 419) left out: "
+        ) && split
+            .stderr
+            .contains("atoms_2.liggghts starts at timestep 51000 and is read instead"),
+        "{}",
+        split.stderr
+    );
+}

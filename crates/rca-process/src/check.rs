@@ -237,7 +237,7 @@ pub fn inspect_file(path: &Path) -> Result<String, ProcessError> {
     for (line, t, before) in restarts.iter().take(5) {
         let _ = writeln!(
             out,
-            "  problem: the timesteps restart at line {line}: {t} after {before} (rca process needs increasing timesteps; split the file there)"
+            "  note: the timesteps restart at line {line}: {t} after {before} (a restarted run, or reset_timestep?); rca process reads the frames from there on and leaves out the earlier frames at timestep {t} or later"
         );
     }
     if restarts.len() > 5 {

@@ -407,12 +407,16 @@ pub fn run(
             pending,
             finished,
             skipped,
+            left_out,
         } = next;
         // A batch's warnings are told when it is taken up (after the rows before it), so a
         // batch read ahead but never processed says nothing.
         summary.skipped += skipped.len();
         for m in skipped {
             on_event(RunEvent::SkippedLast(m));
+        }
+        for m in left_out {
+            on_event(RunEvent::Warning(m));
         }
         // The next batch is read while this one is processed, so the pool is never idle
         // while a batch is read (with one thread, this is just the two in turn).
@@ -537,6 +541,9 @@ struct Batch {
     finished: bool,
     /// Last frames left out as still being written, with the reason.
     skipped: Vec<String>,
+    /// Frames left out because a restarted run wrote their timesteps again (the dumps'
+    /// notes, [`DumpSeries::take_notes`]).
+    left_out: Vec<String>,
 }
 
 impl Reading {
@@ -547,6 +554,7 @@ impl Reading {
             pending: None,
             finished: false,
             skipped: Vec::new(),
+            left_out: Vec::new(),
         };
         while out.frames.len() < size {
             let (raw, is_last) = match self.atoms.next_frame() {
@@ -625,6 +633,10 @@ impl Reading {
                     break;
                 }
             }
+        }
+        out.left_out = self.atoms.take_notes();
+        for s in [&mut self.pairs, &mut self.walls].into_iter().flatten() {
+            out.left_out.extend(s.series.take_notes());
         }
         out
     }

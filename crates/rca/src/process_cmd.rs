@@ -436,6 +436,7 @@ fn execute(
     // Frame errors already said, by their text without file names and numbers (a layout
     // mistake gives the same error on every frame): how many more frames had each.
     let said: std::sync::Mutex<Vec<(String, usize)>> = Default::default();
+    let warned: std::sync::Mutex<std::collections::HashSet<String>> = Default::default();
     let on_event = |ev: RunEvent| match ev {
         RunEvent::Row { timestep } => {
             if let Some(b) = &bar {
@@ -446,7 +447,12 @@ fn execute(
         // Following a run, the frame being written is skipped on every poll: not news.
         RunEvent::SkippedLast(_) if following => {}
         RunEvent::Warning(w) | RunEvent::SkippedLast(w) => {
-            if !quiet {
+            // Following a run reads a file again on every poll: its notes (frames a restart
+            // left out) are said once.
+            let new = warned
+                .lock()
+                .map_or(true, |mut seen| seen.insert(w.clone()));
+            if !quiet && new {
                 match &bar {
                     Some(b) => b.println(format!("warning: {w}")),
                     None => say!("warning: {w}"),
