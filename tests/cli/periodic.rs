@@ -1,7 +1,7 @@
 //! A box periodic in x and y, compressed by `fix deform`: the committed output of a real
 //! Debian LIGGGHTS 3.8 run (fixtures/liggghts_periodic, `liggghts_inputs/periodic/run.sh`).
 
-use rca_contacts::{PeriodicAxis, find_pairs_periodic};
+use rca_contacts::{PeriodicCell, find_pairs_periodic};
 use rca_dump::{FrameReader, LocalLayout, LocalSource, parse_atoms, parse_pairs};
 
 use crate::common::*;
@@ -28,12 +28,8 @@ fn minimum_image_contacts_equal_liggghts_pair_list_in_a_deforming_periodic_box()
         let atoms = parse_atoms(&raw).unwrap();
         assert_eq!(atoms.box_bounds.flags, ["pp", "pp", "ff"]);
         let b = atoms.box_bounds.bounds;
-        let per = [0, 1, 2].map(|k| {
-            (k < 2).then_some(PeriodicAxis {
-                lo: b[k][0],
-                len: b[k][1] - b[k][0],
-            })
-        });
+        let per =
+            PeriodicCell::orthogonal(b.map(|x| x[0]), b.map(|x| x[1] - x[0]), [true, true, false]);
         let all: Vec<u32> = (0..atoms.ids.len() as u32).collect();
         let found = find_pairs_periodic(&atoms.pos, &atoms.radius, &all, &per).unwrap();
         let raw_pairs = pair_frames.iter().find(|f| f.timestep == step).unwrap();
@@ -237,4 +233,150 @@ fn vtk_atoms_are_periodic_where_the_scene_says() {
         let (rt, rw) = (num(t, "resistance_ohm"), num(w, "resistance_ohm"));
         assert!((rt - rw).abs() < 2e-6 * rt, "{rt} vs {rw}");
     }
+}
+
+/// The atom frame of `name` in fixture `dir`, and its cell.
+fn atoms_and_cell(dir: &std::path::Path, name: &str) -> (rca_dump::AtomFrame, PeriodicCell) {
+    let raw = FrameReader::open(&dir.join(name))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap();
+    let atoms = parse_atoms(&raw).unwrap();
+    assert_eq!(atoms.box_bounds.flags, ["pp", "pp", "pp"]);
+    let (lo, len, tilt) = atoms.box_bounds.cell();
+    let cell = PeriodicCell {
+        lo,
+        len,
+        tilt,
+        periodic: [true; 3],
+    };
+    (atoms, cell)
+}
+
+/// Contacts that touch only through an image: across a periodic face.
+fn across_faces(atoms: &rca_dump::AtomFrame, found: &[rca_contacts::PairContact]) -> usize {
+    found
+        .iter()
+        .filter(|c| {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let (pi, pj) = (atoms.pos[i], atoms.pos[j]);
+            let plain = (0..3).map(|k| (pi[k] - pj[k]).powi(2)).sum::<f64>().sqrt();
+            plain >= atoms.radius[i] + atoms.radius[j]
+        })
+        .count()
+}
+
+#[test]
+fn triclinic_contacts_and_distances_equal_lammps_pair_list() {
+    // fixtures/lammps_triclinic: Debian LAMMPS' own minimum-image distances (compute
+    // pair/local dist, `%.17g`) of every touching pair in a cell periodic in x, y and z and
+    // tilted by 0.39, 0.20 and 0.30 of an edge, against rca's search of the dumped positions.
+    let dir = fixture("lammps_triclinic");
+    let text = std::fs::read_to_string(dir.join("pairs.local")).unwrap();
+    let mut lines = text.lines();
+    let mut frames = 0;
+    let mut across = 0;
+    while let Some(l) = lines.next() {
+        assert_eq!(l, "ITEM: TIMESTEP");
+        let step: u64 = lines.next().unwrap().parse().unwrap();
+        lines.next();
+        let n: usize = lines.next().unwrap().parse().unwrap();
+        let mut lammps = std::collections::BTreeMap::new();
+        for l in lines.by_ref().skip(5).take(n) {
+            let f: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            let (a, b) = (f[0] as u64, f[1] as u64);
+            lammps.insert((a.min(b), a.max(b)), f[2]);
+        }
+        let (atoms, cell) = atoms_and_cell(&dir, &format!("atoms_{step}.lammps"));
+        assert!(
+            cell.tilt.iter().all(|&t| t > 0.19 * cell.len[0]),
+            "{cell:?}"
+        );
+        let all: Vec<u32> = (0..atoms.ids.len() as u32).collect();
+        let found = find_pairs_periodic(&atoms.pos, &atoms.radius, &all, &cell).unwrap();
+        let ours: std::collections::BTreeMap<(u64, u64), f64> = found
+            .iter()
+            .map(|c| {
+                let (a, b) = (atoms.ids[c.i as usize], atoms.ids[c.j as usize]);
+                let dist = atoms.radius[c.i as usize] + atoms.radius[c.j as usize] - c.delta;
+                ((a.min(b), a.max(b)), dist)
+            })
+            .collect();
+        assert_eq!(
+            ours.keys().collect::<Vec<_>>(),
+            lammps.keys().collect::<Vec<_>>(),
+            "{step}: contact sets differ"
+        );
+        for (k, d) in &ours {
+            assert!(
+                (d - lammps[k]).abs() <= 1e-16,
+                "{step} {k:?}: {d} vs {}",
+                lammps[k]
+            );
+        }
+        across += across_faces(&atoms, &found);
+        frames += 1;
+    }
+    assert_eq!(frames, 5);
+    assert!(across > 60, "contacts across the periodic faces: {across}");
+}
+
+#[test]
+fn triclinic_frames_give_the_geometric_network_in_every_frame() {
+    // The whole tool on the LAMMPS dumps (a `dump custom` of a tilted cell, with the
+    // deformation frames too): every frame is read and solved, none is an error row.
+    let dir = fixture("lammps_triclinic").to_string_lossy().into_owned();
+    let r = run(&["process", &dir, "--cathode", "base", "--anode", "top"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let rows = r.rows();
+    assert_eq!(rows.len(), 10);
+    for row in &rows {
+        assert_ne!(row["status"], "error", "{row:?}");
+    }
+    let last = rows.iter().find(|r| r["timestep"] == "12000").unwrap();
+    assert_eq!(last["n_contacts"], "129");
+}
+
+#[test]
+fn liggghts_3_8_misses_every_contact_across_a_triclinic_face() {
+    // A documented trap (docs/liggghts.md), kept as a test so that a LIGGGHTS that fixes it
+    // shows here: in a triclinic box Debian's LIGGGHTS 3.8 loses the atoms that cross a
+    // periodic face and lists no contact through one, tilted or not. Its pair list is the part
+    // of rca's contacts that lies inside the cell, and its overlaps pass rca's consistency
+    // check at the default tolerance.
+    let dir = fixture("liggghts_triclinic");
+    let layout = LocalLayout::from_keywords(
+        LocalSource::Pair,
+        &["pos", "id", "force", "contactArea", "delta"],
+    )
+    .unwrap();
+    let pair_frames: Vec<_> = FrameReader::open(&dir.join("pairs.local"))
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    let mut missed = 0;
+    for step in [2000u64, 4000, 6000, 8000] {
+        let (atoms, cell) = atoms_and_cell(&dir, &format!("atoms_{step}.liggghts"));
+        let all: Vec<u32> = (0..atoms.ids.len() as u32).collect();
+        let found = find_pairs_periodic(&atoms.pos, &atoms.radius, &all, &cell).unwrap();
+        let raw_pairs = pair_frames.iter().find(|f| f.timestep == step).unwrap();
+        let pairs = parse_pairs(raw_pairs, &layout).unwrap();
+        let inside: Vec<_> = found
+            .iter()
+            .filter(|c| across_faces(&atoms, std::slice::from_ref(c)) == 0)
+            .copied()
+            .collect();
+        let (ours, theirs) = id_pair_sets(&atoms, &inside, &pairs);
+        assert_eq!(ours, theirs, "{step}");
+        missed += found.len() - inside.len();
+    }
+    assert!(
+        missed > 20,
+        "contacts across faces that LIGGGHTS left out: {missed}"
+    );
+    let arg = dir.to_string_lossy().into_owned();
+    let r = run(&["process", &arg, "--cathode", "base", "--anode", "top"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.rows().iter().all(|row| row["status"] != "error"));
 }

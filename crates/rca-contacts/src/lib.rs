@@ -6,7 +6,7 @@
 
 mod periodic;
 
-pub use periodic::{PeriodicAxis, find_pairs_periodic, minimum_image};
+pub use periodic::{MAX_TILT, PeriodicCell, find_pairs_periodic, minimum_image};
 use rca_scene::Geometry;
 
 /// Two touching particles (row indices, `i < j`) and their overlap in m.

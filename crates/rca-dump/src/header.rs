@@ -47,6 +47,28 @@ pub struct BoxBounds {
     pub tilt: Option<[f64; 3]>,
 }
 
+impl BoxBounds {
+    /// The cell itself: its lower corner `[xlo, ylo, zlo]`, edge lengths `[lx, ly, lz]` and
+    /// tilt factors `[xy, xz, yz]`, m (LAMMPS' edge vectors `(lx, 0, 0)`, `(xy, ly, 0)`,
+    /// `(xz, yz, lz)`). A triclinic dump's BOX BOUNDS are the bounding box of the tilted
+    /// cell, so the cell's own bounds are `xlo = xlo_bound − min(0, xy, xz, xy + xz)`,
+    /// `xhi = xhi_bound − max(0, xy, xz, xy + xz)`, `ylo = ylo_bound − min(0, yz)`, … (the
+    /// inverse of LAMMPS' `dump custom` header); an orthogonal box is its bounds.
+    pub fn cell(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        let [xy, xz, yz] = self.tilt.unwrap_or([0.0; 3]);
+        let [[xlb, xhb], [ylb, yhb], [zlo, zhi]] = self.bounds;
+        let xlo = xlb - 0.0f64.min(xy).min(xz).min(xy + xz);
+        let xhi = xhb - 0.0f64.max(xy).max(xz).max(xy + xz);
+        let ylo = ylb - 0.0f64.min(yz);
+        let yhi = yhb - 0.0f64.max(yz);
+        (
+            [xlo, ylo, zlo],
+            [xhi - xlo, yhi - ylo, zhi - zlo],
+            [xy, xz, yz],
+        )
+    }
+}
+
 /// A parsed frame header.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Header {

@@ -76,16 +76,9 @@ impl AtomColumns {
 
 /// Positions from scaled coordinates (fractions of the box edge vectors) as LAMMPS'
 /// `Domain::lamda2x` computes them: `x = lx·xs + xy·ys + xz·zs + xlo`, `y = ly·ys + yz·zs +
-/// ylo`, `z = lz·zs + zlo`. A triclinic dump's BOX BOUNDS are the bounding box of the tilted
-/// cell, so the cell's own bounds come first (`xlo = xlo_bound − min(0, xy, xz, xy + xz)`, …).
+/// ylo`, `z = lz·zs + zlo`, with the cell of [`BoxBounds::cell`].
 pub(crate) fn unscale(pos: &mut [[f64; 3]], b: &BoxBounds) {
-    let [xy, xz, yz] = b.tilt.unwrap_or([0.0; 3]);
-    let [[xlb, xhb], [ylb, yhb], [zlo, zhi]] = b.bounds;
-    let xlo = xlb - 0.0f64.min(xy).min(xz).min(xy + xz);
-    let xhi = xhb - 0.0f64.max(xy).max(xz).max(xy + xz);
-    let ylo = ylb - 0.0f64.min(yz);
-    let yhi = yhb - 0.0f64.max(yz);
-    let (lx, ly, lz) = (xhi - xlo, yhi - ylo, zhi - zlo);
+    let ([xlo, ylo, zlo], [lx, ly, lz], [xy, xz, yz]) = b.cell();
     for p in pos {
         let [a, b, c] = *p;
         *p = [

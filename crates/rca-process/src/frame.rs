@@ -10,7 +10,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use rca_contacts::{
-    PeriodicAxis, SurfaceContact, deepest_per_particle, find_pairs_periodic, find_surface_contacts,
+    PeriodicCell, SurfaceContact, deepest_per_particle, find_pairs_periodic, find_surface_contacts,
 };
 use rca_dump::{
     AtomFrame, LocalLayout, PairFrame, RawFrame, WallFrame, parse_atoms, parse_pairs, parse_walls,
@@ -247,34 +247,21 @@ fn classify(scene: &Scene, atoms: &AtomFrame) -> Result<(Vec<u32>, Vec<bool>), P
     Ok((material, conducts))
 }
 
-/// Box length (m) of each periodic axis (`pp` boundary flags), `None` for the others.
-fn periodic_lengths(atoms: &AtomFrame) -> Result<[Option<f64>; 3], ProcessError> {
+/// The cell and its periodic axes (`pp` boundary flags); orthogonal or triclinic.
+fn periodic_cell(atoms: &AtomFrame) -> Result<PeriodicCell, ProcessError> {
     let b = &atoms.box_bounds;
-    let mut out = [None; 3];
-    for (axis, flag) in b.flags.iter().enumerate().take(3) {
-        if flag.starts_with('p') {
-            out[axis] = Some(b.bounds[axis][1] - b.bounds[axis][0]);
-        }
+    let periodic = [0, 1, 2].map(|k| b.flags.get(k).is_some_and(|f| f.starts_with('p')));
+    let (lo, len, tilt) = b.cell();
+    let cell = PeriodicCell {
+        lo,
+        len,
+        tilt,
+        periodic,
+    };
+    if cell.any() {
+        cell.check_tilt().map_err(|m| frame_err(atoms, m))?;
     }
-    if b.tilt.is_some() && out.iter().any(Option::is_some) {
-        return Err(frame_err(
-            atoms,
-            "triclinic periodic boxes are not supported".to_string(),
-        ));
-    }
-    Ok(out)
-}
-
-/// The periodic axes of the box (`pp` boundary flags) with their bounds.
-fn periodic_axes(atoms: &AtomFrame) -> Result<[Option<PeriodicAxis>; 3], ProcessError> {
-    let len = periodic_lengths(atoms)?;
-    let b = &atoms.box_bounds;
-    Ok([0, 1, 2].map(|k| {
-        len[k].map(|len| PeriodicAxis {
-            lo: b.bounds[k][0],
-            len,
-        })
-    }))
+    Ok(cell)
 }
 
 /// Conductive–conductive contacts `(i, j, δ_sim)` from the pair dump or from geometry (nearest
@@ -286,11 +273,10 @@ fn pair_contacts(
     conductive: &[u32],
     pairs: Option<&PairFrame>,
 ) -> Result<Vec<(u32, u32, f64)>, ProcessError> {
-    // The axes once; the check below needs only their lengths.
-    let axes = periodic_axes(atoms)?;
-    let periodic = axes.map(|a| a.map(|a| a.len));
+    // The cell once per frame.
+    let cell = periodic_cell(atoms)?;
     let Some(p) = pairs else {
-        let found = find_pairs_periodic(&atoms.pos, &atoms.radius, conductive, &axes)
+        let found = find_pairs_periodic(&atoms.pos, &atoms.radius, conductive, &cell)
             .map_err(|m| frame_err(atoms, m))?;
         return Ok(found.into_iter().map(|c| (c.i, c.j, c.delta)).collect());
     };
@@ -327,15 +313,8 @@ fn pair_contacts(
         // not: a disagreement means the dumps do not describe the same state.
         let (pa, pb) = (atoms.pos[a], atoms.pos[b]);
         let (ra, rb) = (atoms.radius[a], atoms.radius[b]);
-        let mut d2 = 0.0;
-        for axis in 0..3 {
-            let mut d = pa[axis] - pb[axis];
-            if let Some(len) = periodic[axis] {
-                d -= len * (d / len).round(); // minimum image
-            }
-            d2 += d * d;
-        }
-        let from_pos = ra + rb - d2.sqrt();
+        let d = cell.minimum_image(pb, pa);
+        let from_pos = ra + rb - (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         let delta = match &p.delta {
             Some(d) => {
                 let d = d[k];
