@@ -8,6 +8,7 @@ mod bad_input;
 mod common;
 mod corpus;
 mod dem;
+mod exact_overlap;
 mod extreme;
 mod liggghts;
 mod liggghts_fix;

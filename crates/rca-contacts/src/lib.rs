@@ -88,19 +88,37 @@ fn dist2(pa: &[f64; 3], pb: &[f64; 3]) -> f64 {
     (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2)
 }
 
-/// Overlap `r_a + r_b − |x_a − x_b|` (m) if positive. Symmetric to the bit in `a` and `b`, and
-/// the same test as the branch-free one of the dense search.
+pub use rca_model::compensated::EXACT_BELOW;
+
+/// A candidate pair's squared distance is compared with `(r_a + r_b)²` widened by this factor,
+/// so that a pair whose exact overlap is a hair above zero is not lost to the rounding of the
+/// two squares (a few ε each) before [`overlap`] decides.
+const NEAR: f64 = 1.0 + 1e-14;
+
+/// Overlap `r_a + r_b − |x_a − x_b|` (m) if positive, with a relative error below 1e-12 for any
+/// overlap (the exact path below [`EXACT_BELOW`]). Symmetric to the bit in `a` and `b`, and the
+/// same test as the branch-free one of the dense search.
 #[inline]
 fn overlap(pa: &[f64; 3], pb: &[f64; 3], ra: f64, rb: f64) -> Option<f64> {
     let d2 = dist2(pa, pb);
     let sum = ra + rb;
-    if d2 < sum * sum {
-        let delta = sum - d2.sqrt();
+    if d2 < sum * sum * NEAR {
+        let mut delta = sum - d2.sqrt();
+        if delta < EXACT_BELOW * sum {
+            delta = exact_overlap(pa, pb, ra, rb);
+        }
         if delta > 0.0 {
             return Some(delta);
         }
     }
     None
+}
+
+/// `r_a + r_b − |x_b − x_a|` (m) to a few ulps of itself, from the coordinates as given.
+#[cold]
+pub fn exact_overlap(pa: &[f64; 3], pb: &[f64; 3], ra: f64, rb: f64) -> f64 {
+    use rca_model::compensated::{gap, two_diff, two_sum};
+    gap(two_sum(ra, rb), &[0, 1, 2].map(|k| two_diff(pb[k], pa[k])))
 }
 
 fn find_pairs_dense(
@@ -180,7 +198,7 @@ fn find_pairs_dense(
                     let d2 = dist2(pi, &bucket_pos[b]);
                     let sum = ri + bucket_r[b];
                     found[n] = (j, b as u32);
-                    n += usize::from((j > i) & (d2 < sum * sum));
+                    n += usize::from((j > i) & (d2 < sum * sum * NEAR));
                 }
             }
             found.truncate(n);
@@ -302,8 +320,7 @@ pub fn find_surface_contacts(
         .par_iter()
         .with_min_len(8192)
         .filter_map(|&k| {
-            let r = radius[k as usize];
-            let delta = r - geometry.distance(pos[k as usize]);
+            let delta = geometry.overlap(pos[k as usize], radius[k as usize]);
             (delta > 0.0).then_some(SurfaceContact { i: k, delta })
         })
         .collect()
@@ -328,12 +345,10 @@ mod tests {
         let mut slow = Vec::new();
         for (x, &a) in rows.iter().enumerate() {
             for &b in &rows[x + 1..] {
+                // Every pair through the one overlap function: the search is under test here,
+                // the overlap's arithmetic in `overlaps_are_exact_near_touching`.
                 let (pa, pb) = (pos[a as usize], pos[b as usize]);
-                let d =
-                    ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2))
-                        .sqrt();
-                let delta = radius[a as usize] + radius[b as usize] - d;
-                if delta > 0.0 {
+                if let Some(delta) = overlap(&pa, &pb, radius[a as usize], radius[b as usize]) {
                     slow.push(PairContact { i: a, j: b, delta });
                 }
             }

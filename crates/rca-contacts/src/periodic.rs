@@ -78,7 +78,14 @@ impl PeriodicCell {
     /// cell's narrowest periodic width (tested against enumeration), which covers every
     /// contact; farther pairs get a near image, not always the nearest.
     pub fn minimum_image(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        self.image(a, b).0
+    }
+
+    /// The nearest image's `b − a` ([`PeriodicCell::minimum_image`]) and the whole numbers of
+    /// edges `n` taken off it: `d = (b − a) − Σ_k n_k e_k`.
+    fn image(&self, a: [f64; 3], b: [f64; 3]) -> ([f64; 3], [f64; 3]) {
         let mut d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let mut shift = [0.0; 3];
         for k in (0..3).rev() {
             if self.periodic[k] {
                 let n = (d[k] / self.len[k]).round();
@@ -87,15 +94,16 @@ impl PeriodicCell {
                     for m in 0..3 {
                         d[m] -= n * e[m];
                     }
+                    shift[k] = n;
                 }
             }
         }
         if !self.triclinic() {
-            return d;
+            return (d, shift);
         }
         let norm2 = |v: [f64; 3]| v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
         let steps = |k: usize| if self.periodic[k] { -1..=1 } else { 0..=0 };
-        let (mut best, mut best2) = (d, norm2(d));
+        let (mut best, mut best2, mut best_step) = (d, norm2(d), [0.0; 3]);
         for i in steps(0) {
             for j in steps(1) {
                 for k in steps(2) {
@@ -113,12 +121,45 @@ impl PeriodicCell {
                     }
                     let v2 = norm2(v);
                     if v2 < best2 {
-                        (best, best2) = (v, v2);
+                        (best, best2, best_step) = (v, v2, [i, j, k].map(f64::from));
                     }
                 }
             }
         }
-        best
+        (best, [0, 1, 2].map(|k| shift[k] + best_step[k]))
+    }
+
+    /// Overlap `r_a + r_b − |d|` (m) of two spheres at their nearest image, within 1e-12 of
+    /// the exact value (exact from the coordinates and the cell below [`crate::EXACT_BELOW`]
+    /// of `r_a + r_b + |b − a|_∞`); negative when they do not touch.
+    pub fn overlap(&self, a: [f64; 3], b: [f64; 3], ra: f64, rb: f64) -> f64 {
+        let (d, shift) = self.image(a, b);
+        let sum = ra + rb;
+        let delta = sum - (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        // Taking whole edges off `b − a` rounds at the size of `b − a`, not of `d`: the
+        // plain result's error scales with the larger of the two.
+        let raw = (0..3).map(|k| (b[k] - a[k]).abs()).fold(0.0, f64::max);
+        if delta.abs() >= crate::EXACT_BELOW * (sum + raw) {
+            return delta;
+        }
+        if shift == [0.0; 3] {
+            return crate::exact_overlap(&a, &b, ra, rb);
+        }
+        use rca_model::compensated::{Dd, gap, two_diff, two_sum};
+        // Each component `(b_m − a_m) − Σ_k n_k e_km` in double-double.
+        let comp = [0, 1, 2].map(|m| {
+            let (h, l) = two_diff(b[m], a[m]);
+            let mut acc = Dd::default();
+            acc.add(h);
+            acc.add(l);
+            for (k, &n) in shift.iter().enumerate() {
+                if n != 0.0 {
+                    acc.add_prod(-n, self.edge(k)[m]);
+                }
+            }
+            (acc.hi(), acc.lo())
+        });
+        gap(two_sum(ra, rb), &comp)
     }
 
     /// Errors if a tilt is beyond [`MAX_TILT`] of its edge (the nearest image would not be
@@ -294,9 +335,8 @@ pub fn find_pairs_periodic(
     Ok(found
         .into_iter()
         .filter_map(|(i, j)| {
-            let d = cell.minimum_image(pos[i as usize], pos[j as usize]);
-            let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let delta = radius[i as usize] + radius[j as usize] - dist;
+            let (i_, j_) = (i as usize, j as usize);
+            let delta = cell.overlap(pos[i_], pos[j_], radius[i_], radius[j_]);
             (delta > 0.0).then_some(PairContact { i, j, delta })
         })
         .collect())

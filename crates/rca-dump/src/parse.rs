@@ -215,7 +215,7 @@ fn header_of(raw: &RawFrame, want: DumpKind) -> Result<Header, DumpError> {
         return Err(DumpError::syntax(
             &raw.path,
             1,
-            "a VTK file where a wall contact dump was expected; rca reads wall contacts from `dump local` text files (pair contacts also from `dump local/gran/vtk`)",
+            "a VTK file where a wall contact dump was expected: LIGGGHTS' `dump local/gran/vtk` of a `compute wall/gran/local` writes the mesh and triangle ids but not the particle's (its id1, id2 arrays), so it cannot say which particle touches; dump the wall compute with `dump local` as text (pair contacts may come from `dump local/gran/vtk`)",
         ));
     }
     let h = parse_header(&raw.bytes, &raw.path, raw.first_line)?;

@@ -583,7 +583,7 @@ mod tests {
             cathode: vec![(0, Attachment::Conductance(gs[0]))],
             anode: vec![(n - 1, Attachment::Conductance(gs[n as usize]))],
         };
-        let mut exact = rca_solver::compensated::Dd::default();
+        let mut exact = rca_model::compensated::Dd::default();
         for &gi in &gs {
             exact.add(1.0 / gi);
         }

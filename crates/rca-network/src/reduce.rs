@@ -8,7 +8,7 @@
 //! conductance is made from the old ones, so that a network whose conductances change but
 //! whose contacts do not (a sweep) replays the recipe instead of reducing again.
 
-use rca_solver::compensated::Dd;
+use rca_model::compensated::Dd;
 
 /// One ingredient of an edge: an edge of the previous array, or a series chain of them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -313,8 +313,7 @@ fn pair_contacts(
         // not: a disagreement means the dumps do not describe the same state.
         let (pa, pb) = (atoms.pos[a], atoms.pos[b]);
         let (ra, rb) = (atoms.radius[a], atoms.radius[b]);
-        let d = cell.minimum_image(pb, pa);
-        let from_pos = ra + rb - (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let from_pos = cell.overlap(pb, pa, ra, rb);
         let delta = match &p.delta {
             Some(d) => {
                 let d = d[k];

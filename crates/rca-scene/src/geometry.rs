@@ -4,6 +4,8 @@
 
 use serde::Deserialize;
 
+use rca_model::compensated::EXACT_BELOW;
+
 /// An infinite plane through `point` with unit normal pointing into the burden.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -69,6 +71,58 @@ impl Geometry {
                 }
             }
             Geometry::Cylinder(g) => g.radius - (p[0] - g.axis[0]).hypot(p[1] - g.axis[1]),
+        }
+    }
+
+    /// Overlap `r − distance(p)` (m) of a particle of radius `r` centred at `p`, with a
+    /// relative error below 1e-12 however small it is: where the plain result is within
+    /// `rca_model::compensated::EXACT_BELOW` of the lengths it comes from, it is recomputed exactly from the
+    /// coordinates as given (double-double differences and products, the sphere forms as
+    /// `(S² − |d|²) / (S + |d|)`; `rca_model::compensated`).
+    pub fn overlap(&self, p: [f64; 3], r: f64) -> f64 {
+        let delta = r - self.distance(p);
+        let scale = match self {
+            Geometry::Plane(g) => {
+                r + (0..3)
+                    .map(|k| ((p[k] - g.point[k]) * g.normal[k]).abs())
+                    .sum::<f64>()
+            }
+            Geometry::Electrode(g) => r + g.radius + g.tip_z.abs(),
+            Geometry::Cylinder(g) => r + g.radius,
+        };
+        if delta.abs() < EXACT_BELOW * scale {
+            self.exact_overlap(p, r)
+        } else {
+            delta
+        }
+    }
+
+    #[cold]
+    fn exact_overlap(&self, p: [f64; 3], r: f64) -> f64 {
+        use rca_model::compensated::{Dd, dot, gap, two_diff, two_sum};
+        match self {
+            Geometry::Plane(g) => {
+                let d = [0, 1, 2].map(|k| two_diff(p[k], g.point[k]));
+                let dist = dot(&d, &g.normal);
+                Dd::diff(r, 0.0, dist.hi(), dist.lo()).value()
+            }
+            Geometry::Electrode(g) => {
+                let dx = two_diff(p[0], g.axis[0]);
+                let dy = two_diff(p[1], g.axis[1]);
+                let s = two_sum(r, g.radius);
+                let (cz, cz_lo) = two_sum(g.tip_z, g.radius);
+                if p[2] >= cz {
+                    gap(s, &[dx, dy])
+                } else {
+                    let (h, l) = two_diff(p[2], cz);
+                    gap(s, &[dx, dy, two_sum(h, l - cz_lo)])
+                }
+            }
+            Geometry::Cylinder(g) => {
+                let dx = two_diff(p[0], g.axis[0]);
+                let dy = two_diff(p[1], g.axis[1]);
+                -gap(two_diff(g.radius, r), &[dx, dy])
+            }
         }
     }
 

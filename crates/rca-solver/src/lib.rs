@@ -7,7 +7,7 @@
 //! Laplacian with faer's sparse Cholesky and reports the Kirchhoff check and the residual.
 
 mod cg;
-pub mod compensated;
+use rca_model::compensated;
 mod factor;
 mod grounded;
 
