@@ -171,3 +171,26 @@ fn vtk_files_rca_cannot_use_say_what_they_are() {
     let r = process_fixture(&f, &[]);
     assert!(r.stderr.contains("xml_zlib_50000.vtp"), "{}", r.stderr);
 }
+
+#[test]
+fn a_wall_contact_vtk_dump_is_refused_with_the_reason() {
+    // `dump local/gran/vtk` of the wall compute (walls_*.vtp, same run): LIGGGHTS writes mesh
+    // and triangle ids in id1/id2 and no particle id, so the rows say so and nothing is guessed.
+    let tmp = copy_fixture("liggghts_vtk");
+    let vtk = std::fs::read_to_string(tmp.path().join("walls_50000.vtp")).unwrap();
+    assert!(vtk.contains("Name=\"id1\"") && vtk.contains("Name=\"id2\""));
+    let scene = tmp.path().join("scene.toml");
+    let text = std::fs::read_to_string(&scene).unwrap().replace(
+        "wall_contacts = [\"walls.local\"]",
+        "wall_contacts = [\"walls_*.vtp\"]",
+    );
+    std::fs::write(&scene, text).unwrap();
+    let r = process_fixture(tmp.path(), &[]);
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert!(r.rows().iter().all(|row| row["status"] == "error"));
+    assert!(
+        r.stderr.contains("walls_50000.vtp") && r.stderr.contains("not the particle's"),
+        "{}",
+        r.stderr
+    );
+}
