@@ -1,5 +1,6 @@
-//! A random polydisperse packing against an independent reference: brute-force contacts,
-//! the textbook form of eq. 14, and a dense Gaussian elimination of the full Laplacian.
+//! A random polydisperse packing against an independent reference: brute-force contacts
+//! (nearest images, `d − L round(d/L)`, in a periodic box), the textbook form of eq. 14, and a
+//! dense Gaussian elimination of the full Laplacian.
 
 use crate::common::*;
 
@@ -16,8 +17,15 @@ impl Mix {
     }
 }
 
-/// R between the planes z = z0 (V = 1) and z = z1 (V = 0), computed densely.
-fn dense_reference(parts: &[P], sigma_of: &dyn Fn(u32) -> f64, z0: f64, z1: f64) -> f64 {
+/// R between the planes z = z0 (V = 1) and z = z1 (V = 0), computed densely; `period` gives
+/// the box lengths along x and y when those are periodic.
+fn dense_reference(
+    parts: &[P],
+    sigma_of: &dyn Fn(u32) -> f64,
+    z0: f64,
+    z1: f64,
+    period: Option<[f64; 2]>,
+) -> f64 {
     let cond: Vec<usize> = (0..parts.len())
         .filter(|&k| sigma_of(parts[k].kind) > 0.0)
         .collect();
@@ -32,8 +40,13 @@ fn dense_reference(parts: &[P], sigma_of: &dyn Fn(u32) -> f64, z0: f64, z1: f64)
         let (pa, ra, sa) = (parts[a].pos, parts[a].r, sigma_of(parts[a].kind));
         for (y, &b) in cond.iter().enumerate().skip(x + 1) {
             let (pb, rb, sb) = (parts[b].pos, parts[b].r, sigma_of(parts[b].kind));
-            let rij = ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2))
-                .sqrt();
+            let mut d = [pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]];
+            if let Some(l) = period {
+                for k in 0..2 {
+                    d[k] -= l[k] * (d[k] / l[k]).round();
+                }
+            }
+            let rij = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
             if rij < ra + rb {
                 let di = (ra * ra - rb * rb + rij * rij) / (2.0 * rij);
                 let dj = rij - di;
@@ -108,61 +121,110 @@ fn dense_reference(parts: &[P], sigma_of: &dyn Fn(u32) -> f64, z0: f64, z1: f64)
     1.0 / i_anode
 }
 
+/// 5 × 5 × 8 jittered spheres on a 20 mm lattice, three quarters conductive.
+fn packing(seed: u64) -> Vec<P> {
+    let mut rng = Mix(seed);
+    let spacing = 0.02;
+    let mut parts = Vec::new();
+    for i in 0..5 {
+        for j in 0..5 {
+            for k in 0..8 {
+                let jit = |rng: &mut Mix| (rng.next() - 0.5) * 0.002;
+                let pos = [
+                    i as f64 * spacing + jit(&mut rng),
+                    j as f64 * spacing + jit(&mut rng),
+                    0.01 + k as f64 * spacing + jit(&mut rng),
+                ];
+                let r = 0.0096 + 0.0024 * rng.next();
+                let kind = if rng.next() < 0.75 { 1 } else { 2 };
+                parts.push(P {
+                    id: 1 + parts.len() as u64 * 3,
+                    kind,
+                    pos,
+                    r,
+                });
+            }
+        }
+    }
+    parts
+}
+
+/// rca's row for the packing between planes `z0` and `z1`, against the dense reference.
+fn check_against_dense(seed: u64, parts: &[P], frame: String, period: Option<[f64; 2]>) {
+    // Planes 8.5 mm from the outer layers' nominal centres: most end particles touch.
+    let (z0, z1) = (0.0015, 0.01 + 7.0 * 0.02 + 0.0085);
+    let materials =
+        "[materials.coke]\ntypes = [1]\nconductivity = 5000.0\n[materials.ore]\ntypes = [2]\n";
+    let dir = scratch(&plane_scene(materials, z0, z1, ""), &[frame]);
+    let row = &process_ok(dir.path(), &[])[0];
+    assert_eq!(
+        row["connected"], "true",
+        "seed {seed}: the packing should percolate"
+    );
+    let got = num(row, "resistance_ohm");
+    let reference = dense_reference(
+        parts,
+        &|t| if t == 1 { 5000.0 } else { 0.0 },
+        z0,
+        z1,
+        period,
+    );
+    let rel = (got - reference).abs() / reference;
+    assert!(
+        rel < 1e-10,
+        "seed {seed}: rca {got} vs dense {reference} (rel {rel:e})"
+    );
+    assert!(
+        num(row, "current_imbalance") < 1e-9,
+        "seed {seed}: {}",
+        row["current_imbalance"]
+    );
+    assert!(num(row, "residual") < 1e-14);
+    assert!(
+        num(row, "n_network") < num(row, "n_conductive"),
+        "some conductive particles are pruned"
+    );
+}
+
 #[test]
 fn random_packing_matches_dense_reference_and_balances() {
     for seed in [1u64, 2, 3] {
-        let mut rng = Mix(seed);
-        let spacing = 0.02;
-        let mut parts = Vec::new();
-        for i in 0..5 {
-            for j in 0..5 {
-                for k in 0..8 {
-                    let jit = |rng: &mut Mix| (rng.next() - 0.5) * 0.002;
-                    let pos = [
-                        i as f64 * spacing + jit(&mut rng),
-                        j as f64 * spacing + jit(&mut rng),
-                        0.01 + k as f64 * spacing + jit(&mut rng),
-                    ];
-                    let r = 0.0096 + 0.0024 * rng.next();
-                    let kind = if rng.next() < 0.75 { 1 } else { 2 };
-                    parts.push(P {
-                        id: 1 + parts.len() as u64 * 3,
-                        kind,
-                        pos,
-                        r,
-                    });
-                }
-            }
-        }
-        // Planes 8.5 mm from the outer layers' nominal centres: most end particles touch.
-        let (z0, z1) = (0.0015, 0.01 + 7.0 * spacing + 0.0085);
-        let materials =
-            "[materials.coke]\ntypes = [1]\nconductivity = 5000.0\n[materials.ore]\ntypes = [2]\n";
-        let dir = scratch(
-            &plane_scene(materials, z0, z1, ""),
-            &[atoms_frame(0, &parts)],
+        let parts = packing(seed);
+        check_against_dense(seed, &parts, atoms_frame(0, &parts), None);
+    }
+}
+
+#[test]
+fn periodic_random_packing_matches_dense_reference() {
+    // The same packings in a box periodic in x and y, 0.1 m (five lattice spacings) wide: the
+    // outer columns touch their neighbours' images across the faces. The box is [0, 0.1] m, so
+    // the jittered first column lies partly outside it, as LIGGGHTS' positions between
+    // neighbour-list rebuilds do.
+    for seed in [1u64, 2, 3] {
+        let parts = packing(seed);
+        let frame = atoms_frame(0, &parts).replace(
+            "ITEM: BOX BOUNDS ff ff ff\n-1 1\n-1 1\n-1 1\n",
+            "ITEM: BOX BOUNDS pp pp ff\n0 0.1\n0 0.1\n-1 1\n",
         );
-        let row = &process_ok(dir.path(), &[])[0];
-        assert_eq!(
-            row["connected"], "true",
-            "seed {seed}: the packing should percolate"
+        let reference_open = dense_reference(
+            &parts,
+            &|t| if t == 1 { 5000.0 } else { 0.0 },
+            0.0015,
+            0.1585,
+            None,
         );
-        let got = num(row, "resistance_ohm");
-        let reference = dense_reference(&parts, &|t| if t == 1 { 5000.0 } else { 0.0 }, z0, z1);
-        let rel = (got - reference).abs() / reference;
+        let reference = dense_reference(
+            &parts,
+            &|t| if t == 1 { 5000.0 } else { 0.0 },
+            0.0015,
+            0.1585,
+            Some([0.1, 0.1]),
+        );
+        // The faces carry current: the periodic box conducts better than the open one.
         assert!(
-            rel < 1e-10,
-            "seed {seed}: rca {got} vs dense {reference} (rel {rel:e})"
+            reference < 0.95 * reference_open,
+            "{reference} vs {reference_open}"
         );
-        assert!(
-            num(row, "current_imbalance") < 1e-9,
-            "seed {seed}: {}",
-            row["current_imbalance"]
-        );
-        assert!(num(row, "residual") < 1e-14);
-        assert!(
-            num(row, "n_network") < num(row, "n_conductive"),
-            "some conductive particles are pruned"
-        );
+        check_against_dense(seed, &parts, frame, Some([0.1, 0.1]));
     }
 }
