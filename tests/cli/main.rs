@@ -9,6 +9,7 @@ mod common;
 mod corpus;
 mod dem;
 mod exact_overlap;
+mod export_matrix;
 mod extreme;
 mod liggghts;
 mod liggghts_fix;

@@ -71,6 +71,7 @@ pub fn check_first_frame(
         fields: false,
         type_radius: &type_radius,
         periodic: scene.dump.periodic,
+        export_matrix: None,
     };
     let parsed = parse_frame(&cfg, &input)?;
     let atoms = &parsed.atoms;

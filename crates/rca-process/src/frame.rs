@@ -87,6 +87,9 @@ pub struct FrameConfig<'a> {
     /// The scene's periodic axes (`[dump] periodic`), for atom files that carry no boundary
     /// flags (VTK).
     pub periodic: [bool; 3],
+    /// Write each solved system here, `STEP_CATHODE-ANODE.mtx` and `…_rhs.mtx`
+    /// ([`rca_solver::GroundedNetwork::write_matrix_market`]).
+    pub export_matrix: Option<&'a std::path::Path>,
 }
 
 /// `(type, radius, material)` of every type the scene's materials name, for
@@ -758,6 +761,27 @@ fn field_of(
     })
 }
 
+/// Writes the system of one frame and mode into `dir` (`STEP_CATHODE-ANODE.mtx`, `…_rhs.mtx`).
+fn export_matrix(
+    dir: &std::path::Path,
+    atoms: &AtomFrame,
+    mode: &Mode,
+    grounded: &rca_solver::GroundedNetwork,
+) -> Result<(), ProcessError> {
+    let stem = format!("{}_{}-{}", atoms.timestep, mode.cathode, mode.anode);
+    let path = dir.join(format!("{stem}.mtx"));
+    let rhs_path = dir.join(format!("{stem}_rhs.mtx"));
+    let write = || -> std::io::Result<()> {
+        let mut m = std::io::BufWriter::new(std::fs::File::create(&path)?);
+        let mut r = std::io::BufWriter::new(std::fs::File::create(&rhs_path)?);
+        grounded.write_matrix_market(&mut m, &mut r)?;
+        use std::io::Write;
+        m.flush()?;
+        r.flush()
+    };
+    write().map_err(|e| frame_err(atoms, format!("{}: {e}", path.display())))
+}
+
 /// Resistances of a parsed frame under `scene`, one per mode, with the modes' fields when
 /// `cfg.fields` is set.
 pub fn evaluate(
@@ -860,6 +884,9 @@ pub fn evaluate(
                 row.error_estimate = Some(0.0);
             }
             Reduction::Connected { grounded, .. } => {
+                if let Some(dir) = cfg.export_matrix {
+                    export_matrix(dir, atoms, mode, &grounded)?;
+                }
                 let sol = grounded
                     .solve_with(&cfg.solve, cfg.cache)
                     .map_err(|e| frame_err(atoms, format!("solve failed: {e}")))?;

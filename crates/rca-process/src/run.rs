@@ -48,6 +48,9 @@ pub struct RunOptions {
     pub solve: rca_solver::SolveOptions,
     /// Write ParaView files of every frame and mode into this directory.
     pub vtk: Option<PathBuf>,
+    /// Write every solved system (grounded Laplacian and right-hand side, Matrix Market) into
+    /// this directory.
+    pub export_matrix: Option<PathBuf>,
     /// A sweep: evaluate every frame under each of these scenes instead of the run's scene.
     pub variants: Vec<Variant>,
     /// Stop at the first frame that fails, instead of writing an `error` row for it and going
@@ -71,6 +74,7 @@ impl Default for RunOptions {
             partition: None,
             solve: rca_solver::SolveOptions::default(),
             vtk: None,
+            export_matrix: None,
             variants: Vec::new(),
             fail_fast: false,
             after: None,
@@ -266,6 +270,7 @@ pub fn run(
         fields: opts.vtk.is_some(),
         type_radius: &type_radius,
         periodic: scene.dump.periodic,
+        export_matrix: opts.export_matrix.as_deref(),
     };
     let mode_names: Vec<String> = opts.modes.iter().map(Mode::name).collect();
     let vtk = opts

@@ -311,6 +311,46 @@ impl GroundedNetwork {
         self.edges.len()
     }
 
+    /// Writes the grounded Laplacian `A` that [`GroundedNetwork::solve`] factors (lower
+    /// triangle, `%%MatrixMarket matrix coordinate real symmetric`, 1-based, `%.17g`) to
+    /// `matrix`, and the right-hand side `b` (each node's conductance to the 1 V terminal;
+    /// `array real general`) to `rhs`, for other solvers to be timed or checked on the same
+    /// system `A x = b`.
+    pub fn write_matrix_market(
+        &self,
+        matrix: &mut dyn std::io::Write,
+        rhs: &mut dyn std::io::Write,
+    ) -> std::io::Result<()> {
+        let a = self.assemble().matrix;
+        let n = self.n_free;
+        let (cp, ri, v) = (a.symbolic().col_ptr(), a.symbolic().row_idx(), a.val());
+        writeln!(matrix, "%%MatrixMarket matrix coordinate real symmetric")?;
+        writeln!(
+            matrix,
+            "% rca: grounded Laplacian of a contact network (S), lower triangle"
+        )?;
+        writeln!(matrix, "{n} {n} {}", v.len())?;
+        for j in 0..n {
+            for k in cp[j] as usize..cp[j + 1] as usize {
+                writeln!(matrix, "{} {} {:e}", ri[k] + 1, j + 1, v[k])?;
+            }
+        }
+        let mut b = vec![0.0; n];
+        for &(i, g) in &self.terminal_edges[0] {
+            b[i as usize] += g;
+        }
+        writeln!(rhs, "%%MatrixMarket matrix array real general")?;
+        writeln!(
+            rhs,
+            "% rca: conductance of each node to the 1 V terminal (S)"
+        )?;
+        writeln!(rhs, "{n} 1")?;
+        for x in b {
+            writeln!(rhs, "{x:e}")?;
+        }
+        Ok(())
+    }
+
     fn assemble(&self) -> Assembled {
         let n = self.n_free;
         let mut diag = vec![0.0; n];

@@ -100,6 +100,19 @@ pub struct ProcessArgs {
     /// carrying their current, a .pvd time collection per mode) into this directory.
     #[arg(long, value_name = "DIR")]
     vtk: Option<PathBuf>,
+    /// Also write every solved system into this directory as Matrix Market files,
+    /// `STEP_CATHODE-ANODE.mtx` (the grounded Laplacian, S, symmetric lower triangle) and
+    /// `STEP_CATHODE-ANODE_rhs.mtx` (each node's conductance to the 1 V electrode), to time or
+    /// check another solver on the same systems.
+    #[arg(long, value_name = "DIR")]
+    export_matrix: Option<PathBuf>,
+}
+
+/// Files `rca process` writes besides its CSV.
+#[derive(Default)]
+struct Outputs {
+    vtk: Option<PathBuf>,
+    export_matrix: Option<PathBuf>,
 }
 
 /// `rca sweep`.
@@ -228,7 +241,14 @@ fn options(a: &RunArgs, modes: Vec<Mode>, threads: usize, long: bool) -> Result<
 pub fn process(args: ProcessArgs) -> Result<ExitCode> {
     let loaded = load_scene(&args.run)?;
     let modes = modes(&args.run, &loaded.scene)?;
-    execute(&args.run, &loaded, modes, Vec::new(), args.long, args.vtk)
+    if let Some(dir) = &args.export_matrix {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}", dir.display()))?;
+    }
+    let outputs = Outputs {
+        vtk: args.vtk,
+        export_matrix: args.export_matrix,
+    };
+    execute(&args.run, &loaded, modes, Vec::new(), args.long, outputs)
 }
 
 /// `rca sweep`.
@@ -247,7 +267,14 @@ pub fn sweep(args: SweepArgs) -> Result<ExitCode> {
             });
         }
     }
-    execute(&args.run, &loaded, modes, variants, true, None)
+    execute(
+        &args.run,
+        &loaded,
+        modes,
+        variants,
+        true,
+        Outputs::default(),
+    )
 }
 
 /// How far an earlier output got: its complete length in bytes and last complete timestep.
@@ -342,8 +369,9 @@ fn execute(
     modes: Vec<Mode>,
     variants: Vec<Variant>,
     long: bool,
-    vtk: Option<PathBuf>,
+    outputs: Outputs,
 ) -> Result<ExitCode> {
+    let vtk = outputs.vtk;
     let scene = &loaded.scene;
     // Following a run that has not written its first dump yet: `follow` waits for it.
     let inputs: Option<Inputs> = match resolve_inputs_list(&a.dumps, scene) {
@@ -395,6 +423,7 @@ fn execute(
     };
     opts.variants = variants;
     opts.vtk = vtk;
+    opts.export_matrix = outputs.export_matrix;
     let interrupt = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupt.clone();
@@ -411,9 +440,9 @@ fn execute(
     let mpi_world = crate::mpi_run::World::init();
     #[cfg(feature = "mpi")]
     if let Some(w) = &mpi_world {
-        if a.resume || a.follow || opts.vtk.is_some() {
+        if a.resume || a.follow || opts.vtk.is_some() || opts.export_matrix.is_some() {
             anyhow::bail!(
-                "--resume, --follow and --vtk are not supported under MPI yet; run them in one process"
+                "--resume, --follow, --vtk and --export-matrix are not supported under MPI yet; run them in one process"
             );
         }
         opts.partition = Some((w.rank, w.size));
