@@ -382,8 +382,11 @@ pub(crate) fn hertz_with<const WALL: bool>(
 /// at relative speed `v` without damping (Hertz; e.g. Johnson, Contact Mechanics §11.4), s. The
 /// constant is `2 ∫₀¹ (1 − x^(5/2))^(−1/2) dx · (15/16)^(2/5) = 2.94328 · 0.97453 = 2.86833`.
 pub fn hertz_contact_time(meff: f64, reff: f64, yeff: f64, v: f64) -> f64 {
-    2.868_33 * (meff * meff / (reff * yeff * yeff * v)).powf(0.2)
+    HERTZ_TIME_CONSTANT * (meff * meff / (reff * yeff * yeff * v)).powf(0.2)
 }
+
+/// The dimensionless constant of [`hertz_contact_time`].
+const HERTZ_TIME_CONSTANT: f64 = 2.868_33;
 
 #[cfg(test)]
 mod tests {
@@ -450,6 +453,8 @@ mod tests {
             s += 2.0 * u / (1.0 - x.powf(2.5)).sqrt() / n as f64;
         }
         let c = 2.0 * s * (15.0f64 / 16.0).powf(0.4);
-        assert!((c - 2.86833).abs() < 2e-4, "{c}");
+        // Against the constant the code uses, through the function itself (m* = R* = Y* = v = 1).
+        assert_eq!(hertz_contact_time(1.0, 1.0, 1.0, 1.0), HERTZ_TIME_CONSTANT);
+        assert!((c - HERTZ_TIME_CONSTANT).abs() < 2e-4, "{c}");
     }
 }

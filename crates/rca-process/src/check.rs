@@ -11,6 +11,16 @@ use crate::frame::{ContactCache, FrameConfig, FrameInput, Mode, evaluate, parse_
 use crate::inputs::Inputs;
 use crate::{ProcessError, Status};
 
+/// What `rca check` found on the first frame: the report as printed, and how many of its
+/// findings are errors (a run would give wrong or no resistances).
+#[derive(Clone, Debug)]
+pub struct CheckReport {
+    /// The report, one finding per line.
+    pub text: String,
+    /// Findings that are errors (`rca check` exits 2 when there is one).
+    pub errors: usize,
+}
+
 /// A text report of the first frame of `inputs` under `scene`: files found, particles per
 /// material (and types no material claims), particles touching each surface, and, for each
 /// mode, whether it connects and its resistance.
@@ -18,8 +28,9 @@ pub fn check_first_frame(
     scene: &Scene,
     inputs: &Inputs,
     modes: &[Mode],
-) -> Result<String, ProcessError> {
+) -> Result<CheckReport, ProcessError> {
     let mut out = String::new();
+    let mut errors = 0;
     let _ = writeln!(out, "scene: {}", scene.path.display());
     let _ = writeln!(out, "atom dumps: {} file(s)", inputs.atoms.len());
     for (what, l) in [("pair", &inputs.pairs), ("wall", &inputs.walls)] {
@@ -38,7 +49,7 @@ pub fn check_first_frame(
     let mut series = rca_dump::DumpSeries::open(inputs.atoms.clone())?;
     let Some((raw, _)) = series.next_frame()? else {
         let _ = writeln!(out, "no frames");
-        return Ok(out);
+        return Ok(CheckReport { text: out, errors });
     };
     let first_local = |files: &Option<(Vec<std::path::PathBuf>, rca_dump::LocalLayout)>| -> Result<Option<rca_dump::RawFrame>, ProcessError> {
         let Some((files, _)) = files else { return Ok(None) };
@@ -113,12 +124,13 @@ pub fn check_first_frame(
         .map(|(t, n)| format!("type {t} ({n} particles)"))
         .collect();
     if !unknown.is_empty() {
+        errors += 1;
         let _ = writeln!(
             out,
             "  error: atom types no material lists: {}",
             unknown.join(", ")
         );
-        return Ok(out);
+        return Ok(CheckReport { text: out, errors });
     }
     // Every surface, touched by conductive particles.
     let all: Vec<Mode> = scene
@@ -142,6 +154,7 @@ pub fn check_first_frame(
     for (name, n) in &touching {
         if *n == 0 {
             let used = modes.iter().any(|m| &m.cathode == name || &m.anode == name);
+            errors += usize::from(used);
             let _ = writeln!(
                 out,
                 "  {}: surface {name} is touched by no conductive particle{} (check its mesh index or shape)",
@@ -159,7 +172,7 @@ pub fn check_first_frame(
             out,
             "  no conduction mode to try: pass --pair CATHODE:ANODE, or give [report.modes.\"CATHODE:ANODE\"] in the scene"
         );
-        return Ok(out);
+        return Ok(CheckReport { text: out, errors });
     }
     let (res, _) = evaluate(&cfg, scene, modes, &parsed, &mut cache)?;
     let _ = writeln!(
@@ -182,7 +195,7 @@ pub fn check_first_frame(
         };
         let _ = writeln!(out, "  mode {}: {what}", m.name());
     }
-    Ok(out)
+    Ok(CheckReport { text: out, errors })
 }
 
 /// A text report of what dump `path` holds: kind, frames, timesteps, rows, columns.

@@ -26,34 +26,7 @@ use rca_solver::{SolveOptions, SymbolicCache};
 use crate::ProcessError;
 use crate::row::{FrameResult, ModeResult, Status, Timings};
 
-/// A conduction mode: the surface at 1 V and the one at 0 V.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Mode {
-    /// Surface at 1 V.
-    pub cathode: String,
-    /// Surface at 0 V.
-    pub anode: String,
-}
-
-impl Mode {
-    /// `CATHODE:ANODE`.
-    pub fn name(&self) -> String {
-        format!("{}:{}", self.cathode, self.anode)
-    }
-
-    /// Parses `CATHODE:ANODE`.
-    pub fn parse(s: &str) -> Result<Mode, String> {
-        match s.split_once(':') {
-            Some((c, a)) if !c.is_empty() && !a.is_empty() && !a.contains(':') => Ok(Mode {
-                cathode: c.to_string(),
-                anode: a.to_string(),
-            }),
-            _ => Err(format!(
-                "{s:?}: name a conduction mode as CATHODE:ANODE, e.g. electrode:base"
-            )),
-        }
-    }
-}
+pub use rca_scene::Mode;
 
 /// Per-particle fields of one mode, for field output (`--vtk`).
 #[derive(Clone, Debug)]
@@ -926,7 +899,7 @@ pub fn evaluate(
 
 #[cfg(test)]
 mod tests {
-    use super::{Mode, step_time};
+    use super::step_time;
 
     #[test]
     fn step_times_are_exact_where_they_can_be() {
@@ -934,18 +907,5 @@ mod tests {
         assert_eq!(step_time(50000, 2e-5), 1.0);
         assert_eq!(step_time(3, 0.3), 3.0 * 0.3);
         assert_eq!(step_time(0, 1e-5), 0.0);
-    }
-
-    #[test]
-    fn modes_parse() {
-        let m = Mode::parse("electrode:base").unwrap();
-        assert_eq!(
-            (m.cathode.as_str(), m.anode.as_str()),
-            ("electrode", "base")
-        );
-        assert_eq!(m.name(), "electrode:base");
-        for bad in ["electrode", ":base", "a:", "a:b:c"] {
-            assert!(Mode::parse(bad).is_err(), "{bad}");
-        }
     }
 }

@@ -15,7 +15,7 @@ mod row;
 mod run;
 mod vtk;
 
-pub use check::{check_first_frame, inspect_file};
+pub use check::{CheckReport, check_first_frame, inspect_file};
 pub use error::ProcessError;
 pub use frame::{
     ContactCache, Field, FrameConfig, FrameInput, Mode, ParsedFrame, evaluate, parse_frame,

@@ -39,7 +39,8 @@ pub struct RunOptions {
     pub layout: Layout,
     /// Add per-stage timing columns.
     pub timings: bool,
-    /// Frames in flight at once (memory is bounded by this many frames).
+    /// Frames processed at once; the next batch is read while one is processed, so memory
+    /// is bounded by two batches of this many frames.
     pub batch: usize,
     /// `Some((rank, ranks))`: process only frames whose index (0-based, in timestep order)
     /// is `rank` modulo `ranks` — the frames of one MPI rank. `None`: every frame.
@@ -245,16 +246,9 @@ pub fn run(
             "no conduction mode: name a cathode and an anode".to_string(),
         ));
     }
-    for m in &opts.modes {
-        scene.surface(&m.cathode).map_err(ProcessError::Input)?;
-        scene.surface(&m.anode).map_err(ProcessError::Input)?;
-        if m.cathode == m.anode {
-            return Err(ProcessError::Input(format!(
-                "cathode and anode are both {:?}; name two different surfaces",
-                m.cathode
-            )));
-        }
-    }
+    scene
+        .check_modes(&opts.modes)
+        .map_err(ProcessError::Input)?;
     if opts.vtk.is_some() && !opts.variants.is_empty() {
         return Err(ProcessError::Input(
             "field output (--vtk) is for a run, not a sweep".to_string(),

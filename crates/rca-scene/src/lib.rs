@@ -8,10 +8,12 @@
 
 mod file;
 mod geometry;
+mod mode;
 mod resolved;
 mod sweep;
 
 pub use file::SceneError;
 pub use geometry::{CylinderGeom, ElectrodeGeom, Geometry, PlaneGeom};
+pub use mode::Mode;
 pub use resolved::{DumpSpec, ElectrodeContact, Material, NetworkSpec, Report, Scene, Surface};
 pub use sweep::{SweepSpec, key_unit, parse_sweep, parse_values};

@@ -367,11 +367,9 @@ impl Scene {
         };
         let mut report_modes = BTreeMap::new();
         for (key, m) in &raw.report.modes {
-            let Some((c, a)) = key.split_once(':') else {
-                return Err(invalid(format!(
-                    "report.modes.{key:?}: name a mode as \"CATHODE:ANODE\", e.g. \"electrode:base\""
-                )));
-            };
+            let mode = crate::Mode::parse(key)
+                .map_err(|e| invalid(format!("report.modes.{key:?}: {e}")))?;
+            let (c, a) = (mode.cathode.as_str(), mode.anode.as_str());
             for s in [c, a] {
                 if !surfaces.contains_key(s) {
                     return Err(invalid(format!(
@@ -689,6 +687,22 @@ series = 2
         );
         let e = parse("[dumps]\ndt = 1\n").unwrap_err().to_string();
         assert!(e.contains("unknown field `dumps`"), "{e}");
+    }
+
+    #[test]
+    fn report_modes_are_parsed_as_the_command_line_parses_modes() {
+        // One parser (`Mode::parse`): `a:b:c` is refused here as for `--pair`.
+        let surfaces = "[surfaces.a]\nplane = { point = [0,0,0], normal = [0,0,1] }\n[surfaces.b]\nplane = { point = [0,0,1], normal = [0,0,-1] }\n";
+        let ok = parse(&format!("{surfaces}[report.modes.\"a:b\"]\nparallel = 2\n")).unwrap();
+        assert_eq!(ok.report_modes.len(), 1);
+        for bad in ["a:b:c", "a", ":b"] {
+            let e = parse(&format!(
+                "{surfaces}[report.modes.\"{bad}\"]\nparallel = 2\n"
+            ))
+            .unwrap_err()
+            .to_string();
+            assert!(e.contains("CATHODE:ANODE"), "{bad}: {e}");
+        }
     }
 
     #[test]

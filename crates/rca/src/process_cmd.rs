@@ -191,19 +191,7 @@ fn parse_modes(mut modes: Vec<Mode>, pairs: &[String], scene: &Scene) -> Result<
     for p in pairs {
         modes.push(Mode::parse(p).map_err(anyhow::Error::msg)?);
     }
-    for (k, m) in modes.iter().enumerate() {
-        scene.surface(&m.cathode).map_err(anyhow::Error::msg)?;
-        scene.surface(&m.anode).map_err(anyhow::Error::msg)?;
-        if modes[..k].contains(m) {
-            anyhow::bail!("the mode {} is given twice", m.name());
-        }
-        if m.cathode == m.anode {
-            anyhow::bail!(
-                "cathode and anode are both {:?}; name two different surfaces",
-                m.cathode
-            );
-        }
-    }
+    scene.check_modes(&modes).map_err(anyhow::Error::msg)?;
     Ok(modes)
 }
 
@@ -746,8 +734,8 @@ pub fn check(a: CheckArgs) -> Result<ExitCode> {
     }
     let inputs = resolve_inputs(&a.dumps, &scene)?;
     let report = rca_process::check_first_frame(&scene, &inputs, &modes)?;
-    print!("{report}");
-    Ok(if report.contains("  error: ") {
+    print!("{}", report.text);
+    Ok(if report.errors > 0 {
         ExitCode::from(2)
     } else {
         ExitCode::SUCCESS
