@@ -174,9 +174,9 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
         fur.table.clone(),
         fur.walls.clone(),
         fur.wall_type,
-        [0.0, 0.0, -9.81],
+        [0.0, 0.0, -rca_furnace::GRAVITY_M_S2],
         dt,
-        0.6 * rmax,
+        rca_furnace::SKIN_PER_RMAX * rmax,
     );
 
     // Regions of the deck.
@@ -198,7 +198,7 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
         .collect();
     let a60 = std::f64::consts::PI / 3.0;
     let ymax = rf * a60.sin();
-    let pf_lo = 0.4 * burden;
+    let pf_lo = rca_furnace::PREFILL_FLOOR_PER_BURDEN * burden;
     let prefill = Region::Sector {
         rv: rf - clear,
         y_min: clear,

@@ -17,6 +17,17 @@ pub use case::{FurnaceCase, MESHES, Material};
 pub use mesh::{Mesh, Triangle, sector_meshes};
 pub use write::{WriteError, fill_count, scene_geometry, size_classes, write_all};
 
+/// Neighbour-list skin of the furnace decks and of `rca dem`, as a multiple of the largest
+/// particle radius (`g_skin_per_rmax` in `furnace.vars`).
+pub const SKIN_PER_RMAX: f64 = 0.6;
+
+/// Lower end of the prefill pour region, as a fraction of the burden height
+/// (`g_prefill_floor`).
+pub const PREFILL_FLOOR_PER_BURDEN: f64 = 0.4;
+
+/// Gravitational acceleration along −z, m/s² (`g_gravity`).
+pub const GRAVITY_M_S2: f64 = 9.81;
+
 /// Reads a `case.toml` written by [`write_all`].
 pub fn load_case(path: &std::path::Path) -> Result<FurnaceCase, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;

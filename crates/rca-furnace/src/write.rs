@@ -164,6 +164,9 @@ fn vars(case: &FurnaceCase, dt: f64) -> String {
     v("g_burden", case.model(case.burden_height));
     v("g_top", case.top());
     v("g_port_r", case.model(case.feed_port_radius));
+    v("g_skin_per_rmax", crate::SKIN_PER_RMAX);
+    v("g_prefill_floor", crate::PREFILL_FLOOR_PER_BURDEN);
+    v("g_gravity", crate::GRAVITY_M_S2);
     let dmax = case
         .materials
         .iter()
