@@ -216,3 +216,29 @@ pub fn process_base_top(dir: &Path) -> Vec<HashMap<String, String>> {
     assert_eq!(r.code, 0, "{}", r.stderr);
     r.rows()
 }
+
+/// Solves `A x = b` for the augmented rows `a` (`n` rows of `n + 1` columns, `b` last) by
+/// Gaussian elimination with partial pivoting: the independent dense reference of the tests.
+pub fn dense_solve(mut a: Vec<Vec<f64>>) -> Vec<f64> {
+    let m = a.len();
+    for c in 0..m {
+        let p = (c..m)
+            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+            .unwrap();
+        a.swap(c, p);
+        for r in c + 1..m {
+            let f = a[r][c] / a[c][c];
+            if f != 0.0 {
+                for k in c..=m {
+                    a[r][k] -= f * a[c][k];
+                }
+            }
+        }
+    }
+    let mut v = vec![0.0; m];
+    for c in (0..m).rev() {
+        let s: f64 = (c + 1..m).map(|k| a[c][k] * v[k]).sum();
+        v[c] = (a[c][m] - s) / a[c][c];
+    }
+    v
+}

@@ -315,17 +315,13 @@ fn check(cases: &[Case], want: &[f64]) -> (f64, f64) {
     (worst, worst_plain)
 }
 
-#[test]
-fn pair_overlaps_equal_the_60_digit_reference() {
-    let mut rng = Lcg(2026);
-    let cases = pair_cases(&mut rng);
-    let Some(want) = reference(&cases) else {
-        return;
-    };
-    let (worst, plain) = check(&cases, &want);
+/// Checks `cases` against the reference and prints what was measured.
+fn assert_cases(what: &str, cases: &[Case]) {
+    let Some(want) = reference(cases) else { return };
+    let (worst, plain) = check(cases, &want);
     let contacts = cases.iter().filter(|c| c.rca.is_some()).count();
     eprintln!(
-        "pairs: {contacts} of {} touch; worst relative error {worst:.1e} (the plain formula: {plain:.1e} at overlaps ≤ 1e-12 r)",
+        "{what}: {contacts} of {} touch; worst relative error {worst:.1e} (the plain formula: {plain:.1e} at overlaps ≤ 1e-12 r)",
         cases.len()
     );
     assert!(contacts >= cases.len() - 24, "{contacts}");
@@ -334,35 +330,16 @@ fn pair_overlaps_equal_the_60_digit_reference() {
 }
 
 #[test]
+fn pair_overlaps_equal_the_60_digit_reference() {
+    assert_cases("pairs", &pair_cases(&mut Lcg(2026)));
+}
+
+#[test]
 fn overlaps_through_a_triclinic_periodic_face_equal_the_60_digit_reference() {
-    let mut rng = Lcg(1812);
-    let cases = image_cases(&mut rng);
-    let Some(want) = reference(&cases) else {
-        return;
-    };
-    let (worst, plain) = check(&cases, &want);
-    let contacts = cases.iter().filter(|c| c.rca.is_some()).count();
-    eprintln!(
-        "images: {contacts} of {} touch; worst relative error {worst:.1e} (the plain formula: {plain:.1e} at overlaps ≤ 1e-12 r)",
-        cases.len()
-    );
-    assert!(contacts >= cases.len() - 24, "{contacts}");
-    assert!(plain > 1e-6, "{plain:e}");
+    assert_cases("images", &image_cases(&mut Lcg(1812)));
 }
 
 #[test]
 fn surface_overlaps_equal_the_60_digit_reference() {
-    let mut rng = Lcg(1912);
-    let cases = surface_cases(&mut rng);
-    let Some(want) = reference(&cases) else {
-        return;
-    };
-    let (worst, plain) = check(&cases, &want);
-    let contacts = cases.iter().filter(|c| c.rca.is_some()).count();
-    eprintln!(
-        "surfaces: {contacts} of {} touch; worst relative error {worst:.1e} (the plain formula: {plain:.1e} at overlaps ≤ 1e-12 r)",
-        cases.len()
-    );
-    assert!(contacts >= cases.len() - 24, "{contacts}");
-    assert!(plain > 1e-6, "{plain:e}");
+    assert_cases("surfaces", &surface_cases(&mut Lcg(1912)));
 }

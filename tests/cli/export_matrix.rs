@@ -41,7 +41,7 @@ fn read(m: &std::path::Path) -> (usize, Vec<(usize, usize, f64)>, Vec<f64>) {
     (n, t, b)
 }
 
-/// `1 / (Σ b − bᵀ x)` with `A x = b` solved by Gaussian elimination with partial pivoting.
+/// `1 / (Σ b − bᵀ x)` with `A x = b` solved densely.
 fn dense_r(n: usize, t: &[(usize, usize, f64)], b: &[f64]) -> f64 {
     let mut a = vec![vec![0.0f64; n + 1]; n];
     for &(i, j, v) in t {
@@ -52,25 +52,7 @@ fn dense_r(n: usize, t: &[(usize, usize, f64)], b: &[f64]) -> f64 {
     for i in 0..n {
         a[i][n] = b[i];
     }
-    for c in 0..n {
-        let p = (c..n)
-            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
-            .unwrap();
-        a.swap(c, p);
-        for r in c + 1..n {
-            let f = a[r][c] / a[c][c];
-            if f != 0.0 {
-                for k in c..=n {
-                    a[r][k] -= f * a[c][k];
-                }
-            }
-        }
-    }
-    let mut x = vec![0.0; n];
-    for c in (0..n).rev() {
-        let s: f64 = (c + 1..n).map(|k| a[c][k] * x[k]).sum();
-        x[c] = (a[c][n] - s) / a[c][c];
-    }
+    let x = dense_solve(a);
     let btx: f64 = b.iter().zip(&x).map(|(p, q)| p * q).sum();
     1.0 / (b.iter().sum::<f64>() - btx)
 }

@@ -6,18 +6,25 @@ use rca_dump::{FrameReader, LocalLayout, LocalSource, parse_atoms, parse_pairs};
 
 use crate::common::*;
 
-#[test]
-fn minimum_image_contacts_equal_liggghts_pair_list_in_a_deforming_periodic_box() {
-    let dir = fixture("liggghts_periodic");
+/// The 14-column `pair/gran/local` dump of a fixture (`pos id force contactArea delta`): its
+/// layout and frames.
+fn pair_dump(dir: &std::path::Path) -> (LocalLayout, Vec<rca_dump::RawFrame>) {
     let layout = LocalLayout::from_keywords(
         LocalSource::Pair,
         &["pos", "id", "force", "contactArea", "delta"],
     )
     .unwrap();
-    let pair_frames: Vec<_> = FrameReader::open(&dir.join("pairs.local"))
+    let frames = FrameReader::open(&dir.join("pairs.local"))
         .unwrap()
         .map(Result::unwrap)
         .collect();
+    (layout, frames)
+}
+
+#[test]
+fn minimum_image_contacts_equal_liggghts_pair_list_in_a_deforming_periodic_box() {
+    let dir = fixture("liggghts_periodic");
+    let (layout, pair_frames) = pair_dump(&dir);
     let mut across = 0;
     for step in [40000u64, 42000, 44000] {
         let raw = FrameReader::open(&dir.join(format!("atoms_{step}.liggghts")))
@@ -346,15 +353,7 @@ fn liggghts_3_8_misses_every_contact_across_a_triclinic_face() {
     // of rca's contacts that lies inside the cell, and its overlaps pass rca's consistency
     // check at the default tolerance.
     let dir = fixture("liggghts_triclinic");
-    let layout = LocalLayout::from_keywords(
-        LocalSource::Pair,
-        &["pos", "id", "force", "contactArea", "delta"],
-    )
-    .unwrap();
-    let pair_frames: Vec<_> = FrameReader::open(&dir.join("pairs.local"))
-        .unwrap()
-        .map(Result::unwrap)
-        .collect();
+    let (layout, pair_frames) = pair_dump(&dir);
     let mut missed = 0;
     for step in [2000u64, 4000, 6000, 8000] {
         let (atoms, cell) = atoms_and_cell(&dir, &format!("atoms_{step}.liggghts"));

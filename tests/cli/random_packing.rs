@@ -92,25 +92,7 @@ fn dense_reference(
         }
         a[i][m] = g[u][n];
     }
-    for c in 0..m {
-        let p = (c..m)
-            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
-            .unwrap();
-        a.swap(c, p);
-        for r in c + 1..m {
-            let f = a[r][c] / a[c][c];
-            if f != 0.0 {
-                for k in c..=m {
-                    a[r][k] -= f * a[c][k];
-                }
-            }
-        }
-    }
-    let mut v = vec![0.0; m];
-    for c in (0..m).rev() {
-        let s: f64 = (c + 1..m).map(|k| a[c][k] * v[k]).sum();
-        v[c] = (a[c][m] - s) / a[c][c];
-    }
+    let v = dense_solve(a);
     // Current into the anode.
     let i_anode: f64 = free
         .iter()
