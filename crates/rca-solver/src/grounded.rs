@@ -193,7 +193,8 @@ impl GroundedNetworkBuilder {
         let n = self.n_free;
         let src = n;
         let snk = n + 1;
-        let mut uf = UnionFind::new(n + 2);
+        // The same union-find as rca-network's connectivity check (petgraph's).
+        let mut uf = petgraph::unionfind::UnionFind::<u32>::new(n + 2);
         let mut edges = Vec::with_capacity(self.edges.len());
         let check_g = |edge: usize, a: usize, b: usize, g: f64| {
             if !(g.is_finite() && g > 0.0) || a == b {
@@ -217,7 +218,7 @@ impl GroundedNetworkBuilder {
             range(k, a)?;
             range(k, b)?;
             check_g(k, a, b, g)?;
-            uf.union(a, b);
+            uf.union(a as u32, b as u32);
             edges.push((a as u32, b as u32, g));
         }
         let mut terminal_edges = [Vec::new(), Vec::new()];
@@ -227,7 +228,7 @@ impl GroundedNetworkBuilder {
             for &(a, g) in list {
                 range(k, a)?;
                 check_g(k, a, node, g)?;
-                uf.union(a, node);
+                uf.union(a as u32, node as u32);
                 terminal_edges[t].push((a as u32, g));
                 k += 1;
             }
@@ -235,15 +236,15 @@ impl GroundedNetworkBuilder {
         let mut direct = 0.0;
         for &g in &self.direct {
             check_g(k, src, snk, g)?;
-            uf.union(src, snk);
+            uf.union(src as u32, snk as u32);
             direct += g;
             k += 1;
         }
-        let (rs, rt) = (uf.find(src), uf.find(snk));
+        let (rs, rt) = (uf.find_mut(src as u32), uf.find_mut(snk as u32));
         if rs != rt {
             return Err(SolveError::Disconnected);
         }
-        let floating: Vec<usize> = (0..n).filter(|&i| uf.find(i) != rs).collect();
+        let floating: Vec<usize> = (0..n).filter(|&i| uf.find_mut(i as u32) != rs).collect();
         if let Some(&example) = floating.first() {
             return Err(SolveError::Floating {
                 count: floating.len(),
@@ -256,32 +257,6 @@ impl GroundedNetworkBuilder {
             terminal_edges,
             direct,
         })
-    }
-}
-
-struct UnionFind {
-    parent: Vec<u32>,
-}
-
-impl UnionFind {
-    fn new(n: usize) -> Self {
-        UnionFind {
-            parent: (0..n as u32).collect(),
-        }
-    }
-    fn find(&mut self, mut x: usize) -> usize {
-        while self.parent[x] as usize != x {
-            let p = self.parent[x] as usize;
-            self.parent[x] = self.parent[p];
-            x = p;
-        }
-        x
-    }
-    fn union(&mut self, a: usize, b: usize) {
-        let (ra, rb) = (self.find(a), self.find(b));
-        if ra != rb {
-            self.parent[ra.max(rb)] = ra.min(rb) as u32;
-        }
     }
 }
 
