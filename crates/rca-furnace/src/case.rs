@@ -81,7 +81,35 @@ pub const MESHES: [(&str, &str); 5] = [
     ("wall", "wall.stl"),
 ];
 
+/// Rayleigh time in s of a sphere of radius `r` (m), density `rho` (kg/m³), Young's modulus
+/// `y` (Pa) and Poisson ratio `nu`: `π r √(ρ/G) / (0.1631 ν + 0.8766)`, `G = Y / (2(1 + ν))`.
+pub fn rayleigh_time(r: f64, rho: f64, y: f64, nu: f64) -> f64 {
+    let g = y / (2.0 * (1.0 + nu));
+    std::f64::consts::PI * r * (rho / g).sqrt() / (0.1631 * nu + 0.8766)
+}
+
 impl FurnaceCase {
+    /// The DEM time step of `rca furnace` without `--dt`, s: 15 % of the Rayleigh time of the
+    /// smallest particle (with the DEM's modulus), rounded down to two significant digits so
+    /// that it reads well in decks and scenes.
+    pub fn default_dt(&self) -> f64 {
+        let t = self
+            .materials
+            .iter()
+            .map(|m| {
+                rayleigh_time(
+                    0.5 * m.diameter.0,
+                    m.density,
+                    self.dem_youngs_modulus,
+                    self.dem_poisson_ratio,
+                )
+            })
+            .fold(f64::INFINITY, f64::min);
+        let raw = 0.15 * t;
+        let mag = 10f64.powf(raw.log10().floor() - 1.0);
+        (raw / mag).floor() * mag
+    }
+
     /// Reynolds et al. 2021, Table 1: two materials, 20 mm particles, tip at 0.75 m.
     pub fn base() -> Self {
         FurnaceCase {
@@ -259,5 +287,34 @@ impl FurnaceCase {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_dt_is_fifteen_percent_of_the_smallest_rayleigh_time() {
+        // A 10 mm radius sphere of 1800 kg/m³ at Y = 5 MPa, ν = 0.25: G = 2 MPa,
+        // π · 0.01 · √(1800 / 2e6) / (0.1631 · 0.25 + 0.8766) = 1.0274e-3 s.
+        let t = rayleigh_time(0.01, 1800.0, 5e6, 0.25);
+        assert!((t - 1.0274e-3).abs() < 1e-7, "{t}");
+        let mut case = FurnaceCase::base();
+        case.dem_youngs_modulus = 5e6;
+        case.dem_poisson_ratio = 0.25;
+        let smallest = case
+            .materials
+            .iter()
+            .map(|m| rayleigh_time(0.5 * m.diameter.0, m.density, 5e6, 0.25))
+            .fold(f64::INFINITY, f64::min);
+        let dt = case.default_dt();
+        // Rounded down to two significant digits.
+        assert!(
+            dt <= 0.15 * smallest && dt > 0.9 * 0.15 * smallest,
+            "{dt} vs {smallest}"
+        );
+        let digits = dt / 10f64.powf(dt.log10().floor() - 1.0);
+        assert!((digits - digits.round()).abs() < 1e-9, "{dt}");
     }
 }

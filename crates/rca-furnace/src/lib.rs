@@ -13,7 +13,7 @@ mod case;
 mod mesh;
 mod write;
 
-pub use case::{FurnaceCase, MESHES, Material};
+pub use case::{FurnaceCase, MESHES, Material, rayleigh_time};
 pub use mesh::{Mesh, Triangle, sector_meshes};
 pub use write::{WriteError, fill_count, scene_geometry, size_classes, write_all};
 

@@ -119,13 +119,6 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-/// Rayleigh time in s of a sphere of radius `r` (m), density `rho` (kg/m³), Young's modulus
-/// `y` (Pa) and Poisson ratio `nu`: `π r √(ρ/G) / (0.1631 ν + 0.8766)`, `G = Y / (2(1 + ν))`.
-fn rayleigh_time(r: f64, rho: f64, y: f64, nu: f64) -> f64 {
-    let g = y / (2.0 * (1.0 + nu));
-    std::f64::consts::PI * r * (rho / g).sqrt() / (0.1631 * nu + 0.8766)
-}
-
 fn furnace(args: FurnaceArgs) -> Result<()> {
     let mut case = rca_furnace::FurnaceCase::by_name(&args.case).with_context(|| {
         format!(
@@ -154,27 +147,7 @@ fn furnace(args: FurnaceArgs) -> Result<()> {
             m.diameter.1 * args.diameter_factor,
         );
     }
-    let dt = match args.dt {
-        Some(dt) => dt,
-        None => {
-            let t = case
-                .materials
-                .iter()
-                .map(|m| {
-                    rayleigh_time(
-                        0.5 * m.diameter.0,
-                        m.density,
-                        case.dem_youngs_modulus,
-                        case.dem_poisson_ratio,
-                    )
-                })
-                .fold(f64::INFINITY, f64::min);
-            // Two significant digits, so the value reads well in decks and scenes.
-            let raw = 0.15 * t;
-            let mag = 10f64.powf(raw.log10().floor() - 1.0);
-            (raw / mag).floor() * mag
-        }
-    };
+    let dt = args.dt.unwrap_or_else(|| case.default_dt());
     let files = rca_furnace::write_all(&case, args.segments, dt, &args.out)?;
     say!(
         "case {} at scale 1/{}, tip {} m (full scale), dt {dt:e} s: wrote {} files in {}",
