@@ -57,6 +57,9 @@ impl PeriodicCell {
     /// The cell's width across the two edges other than `k` (the distance between the faces
     /// that edge `k` crosses), m: `V / |e_i × e_j|`.
     fn width(&self, k: usize) -> f64 {
+        if !self.triclinic() {
+            return self.len[k];
+        }
         let [lx, ly, lz] = self.len;
         let [xy, xz, yz] = self.tilt;
         match k {
@@ -73,7 +76,8 @@ impl PeriodicCell {
     /// first, then b, then a, as LAMMPS' `Domain::minimum_image`: `d −= round(d_k / l_k) e_k`
     /// (for an orthogonal box, `d − L round(d / L)` per axis). In a tilted cell that vector can
     /// be a little longer than the nearest image, so the images one edge away along the
-    /// periodic axes are tried as well and the shortest is kept. With tilts within
+    /// periodic axes (two when a tilt is past half its edge) are tried as well and the
+    /// shortest is kept. With tilts within
     /// [`MAX_TILT`] of an edge this is the nearest image whenever that is nearer than the
     /// cell's narrowest periodic width (tested against enumeration), which covers every
     /// contact; farther pairs get a near image, not always the nearest.
@@ -102,7 +106,19 @@ impl PeriodicCell {
             return (d, shift);
         }
         let norm2 = |v: [f64; 3]| v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-        let steps = |k: usize| if self.periodic[k] { -1..=1 } else { 0..=0 };
+        // One edge either way suffices up to tilts of half an edge; past that (up to
+        // MAX_TILT) the nearest image can be two edges away.
+        let lean = [
+            self.tilt[0] / self.len[0],
+            self.tilt[1] / self.len[0],
+            self.tilt[2] / self.len[1],
+        ];
+        let far = if lean.iter().any(|t| t.abs() > 0.5) {
+            2
+        } else {
+            1
+        };
+        let steps = |k: usize| if self.periodic[k] { -far..=far } else { 0..=0 };
         let (mut best, mut best2, mut best_step) = (d, norm2(d), [0.0; 3]);
         for i in steps(0) {
             for j in steps(1) {
@@ -213,8 +229,8 @@ impl PeriodicCell {
 /// The largest supported tilt, as a fraction of the edge it leans along (`|xy| / lx`,
 /// `|xz| / lx`, `|yz| / ly`). LAMMPS keeps tilts within half an edge unless told `box tilt
 /// large`, flipping the cell when a deformation takes them further, and a dump between two
-/// flips can show a little more; past about 0.65 the nearest image can lie beyond the
-/// neighbours that [`PeriodicCell::minimum_image`] tries.
+/// flips can show a little more. Past half an edge [`PeriodicCell::minimum_image`] tries
+/// images two edges away (one is not enough there); the limit keeps that search tested.
 pub const MAX_TILT: f64 = 0.6;
 
 /// `b − a`, reduced to the nearest image in `cell` ([`PeriodicCell::minimum_image`]).
@@ -541,6 +557,50 @@ mod tests {
         // The search past the LAMMPS-style reduction matters in some of them.
         assert!(moved > 100, "{moved}");
         assert!(near > 20_000, "{near}");
+    }
+
+    #[test]
+    fn tilts_past_half_an_edge_still_give_the_nearest_image() {
+        // Found by review: tilts 0.595, 0.49 and 0.47 of their edges, the nearest image two
+        // edges from the rounded one; overlap +4.4e-4 m, not −3.1e-4.
+        let cell = PeriodicCell {
+            lo: [0.0; 3],
+            len: [0.0284, 0.1102, 0.0237],
+            tilt: [0.0169, -0.014, 0.0518],
+            periodic: [true; 3],
+        };
+        cell.check_tilt().unwrap();
+        let (a, b) = ([0.0; 3], [-0.1926, -0.1791, 0.0830]);
+        let want = nearest_by_enumeration(a, b, &cell, 12);
+        let d = cell.minimum_image(a, b);
+        let got = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        assert!((got - want).abs() <= 1e-15, "{got} vs {want}");
+        assert!(cell.overlap(a, b, 0.0095, 0.0095) > 4e-4);
+        // And at random, every tilt between 0.45 and 0.6 of its edge.
+        let mut s = 17u64;
+        for _ in 0..300 {
+            let len = [0; 3].map(|_| 0.02 + 0.1 * lcg(&mut s));
+            let sign = |s: &mut u64| if lcg(s) < 0.5 { -1.0 } else { 1.0 };
+            let tilt =
+                [len[0], len[0], len[1]].map(|l| sign(&mut s) * (0.45 + 0.15 * lcg(&mut s)) * l);
+            let cell = PeriodicCell {
+                lo: [0.0; 3],
+                len,
+                tilt,
+                periodic: [true; 3],
+            };
+            let w_min = (0..3).map(|k| cell.width(k)).fold(f64::INFINITY, f64::min);
+            for _ in 0..10 {
+                let a = [0; 3].map(|_| 0.1 * lcg(&mut s) - 0.02);
+                let b = [0; 3].map(|_| 0.1 * lcg(&mut s) - 0.02);
+                let want = nearest_by_enumeration(a, b, &cell, 16);
+                if want < w_min {
+                    let d = cell.minimum_image(a, b);
+                    let got = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                    assert!((got - want).abs() <= 1e-15, "{cell:?}: {got} vs {want}");
+                }
+            }
+        }
     }
 
     #[test]
