@@ -18,5 +18,7 @@ mod periodic;
 mod random_packing;
 mod reliability;
 mod report;
+mod schema;
+mod threads_large;
 mod vtk;
 mod vtk_input;

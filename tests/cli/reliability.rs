@@ -278,8 +278,21 @@ fn follow_reads_frames_as_they_come_and_ctrl_c_leaves_a_valid_csv() {
     assert_eq!(rows[1]["resistance_ohm"], row1.split(',').nth(2).unwrap());
 }
 
+/// Waits (up to a minute: an event, not a time budget) until `path` has `lines` lines.
+fn wait_for_lines(path: &std::path::Path, lines: usize) {
+    for _ in 0..2400 {
+        if std::fs::read_to_string(path).is_ok_and(|t| t.lines().count() >= lines) {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(25));
+    }
+    panic!("{} never had {lines} lines", path.display());
+}
+
 #[test]
-fn follow_with_idle_exit_into_a_file() {
+fn follow_until_file_into_a_file() {
+    // Rows reach the file while the run goes on; the job script's "done" file ends it after
+    // one last read, so the frame written just before it is in, whatever the machine's load.
     let r = 0.01;
     let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
     let dir = scratch(
@@ -288,6 +301,7 @@ fn follow_with_idle_exit_into_a_file() {
     );
     let d = dir.path().to_str().unwrap();
     let out = dir.path().join("live.csv");
+    let done = dir.path().join("done");
     let mut child = rca()
         .args([
             "process",
@@ -299,33 +313,53 @@ fn follow_with_idle_exit_into_a_file() {
             "--follow",
             "--poll",
             "0.05",
-            "--idle-exit",
-            "1.5",
+            "--until-file",
+            done.to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
             "--quiet",
         ])
         .spawn()
         .unwrap();
-    // Rows reach the file while the run goes on.
-    let mut seen = 0;
-    for _ in 0..200 {
-        seen = std::fs::read_to_string(&out).map_or(0, |t| t.lines().count());
-        if seen == 2 {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(25));
-    }
-    assert_eq!(seen, 2, "header and the first row while following");
+    wait_for_lines(&out, 2);
     std::fs::write(
         dir.path().join("dump_1.liggghts"),
         two_sphere_frame(5, 1e-5),
     )
     .unwrap();
+    std::fs::write(&done, "").unwrap();
     let exit = child.wait().unwrap();
     assert_eq!(exit.code(), Some(0));
     let rows = parse_csv(&std::fs::read_to_string(&out).unwrap());
     let steps: Vec<&str> = rows.iter().map(|r| r["timestep"].as_str()).collect();
+    assert_eq!(steps, ["0", "5"]);
+}
+
+#[test]
+fn follow_idle_exit_ends_a_run_that_has_stopped() {
+    // Every frame is there from the start: nothing can arrive late, whatever the load.
+    let r = 0.01;
+    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
+    let dir = scratch(
+        &plane_scene(ONE_MATERIAL, 0.0, top, ""),
+        &[two_sphere_frame(0, 0.0), two_sphere_frame(5, 1e-5)],
+    );
+    let r = run(&[
+        "process",
+        dir.path().to_str().unwrap(),
+        "--cathode",
+        "bottom",
+        "--anode",
+        "top",
+        "--follow",
+        "--poll",
+        "0.05",
+        "--idle-exit",
+        "0.3",
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let steps: Vec<String> = r.rows().iter().map(|r| r["timestep"].clone()).collect();
     assert_eq!(steps, ["0", "5"]);
 }
 
@@ -341,6 +375,7 @@ fn follow_warns_about_an_untouched_surface_once_over_all_polls() {
     );
     let d = dir.path().to_str().unwrap();
     let out = dir.path().join("live.csv");
+    let done_file = dir.path().join("done");
     let child = rca()
         .args([
             "process",
@@ -352,28 +387,21 @@ fn follow_warns_about_an_untouched_surface_once_over_all_polls() {
             "--follow",
             "--poll",
             "0.05",
-            "--idle-exit",
-            "1.5",
+            "--until-file",
+            done_file.to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
         ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let mut seen = 0;
-    for _ in 0..200 {
-        seen = std::fs::read_to_string(&out).map_or(0, |t| t.lines().count());
-        if seen == 2 {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(25));
-    }
-    assert_eq!(seen, 2, "header and the first row while following");
+    wait_for_lines(&out, 2);
     std::fs::write(
         dir.path().join("dump_1.liggghts"),
         two_sphere_frame(5, 1e-5),
     )
     .unwrap();
+    std::fs::write(&done_file, "").unwrap();
     let done = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&done.stderr);
     assert_eq!(done.status.code(), Some(0), "{stderr}");
@@ -523,6 +551,7 @@ fn follow_waits_for_the_first_dump() {
         .replace("[dump]\n", "[dump]\natoms = [\"atoms_*.liggghts\"]\n");
     let dir = scratch(&scene, &[]);
     let d = dir.path().to_str().unwrap();
+    let done = dir.path().join("done");
     let args = [
         "process",
         d,
@@ -533,8 +562,8 @@ fn follow_waits_for_the_first_dump() {
         "--follow",
         "--poll",
         "0.05",
-        "--idle-exit",
-        "1.5",
+        "--until-file",
+        done.to_str().unwrap(),
     ];
     let child = rca()
         .args(args)
@@ -542,12 +571,14 @@ fn follow_waits_for_the_first_dump() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(400));
+    // Most likely after rca's first look; either way the run must read the dump and end.
+    std::thread::sleep(Duration::from_millis(200));
     std::fs::write(
         dir.path().join("atoms_0.liggghts"),
         two_sphere_frame(0, 0.0),
     )
     .unwrap();
+    std::fs::write(&done, "").unwrap();
     let out = child.wait_with_output().unwrap();
     assert_eq!(
         out.status.code(),
@@ -557,13 +588,24 @@ fn follow_waits_for_the_first_dump() {
     );
     let rows = parse_csv(&String::from_utf8_lossy(&out.stdout));
     assert_eq!(rows.len(), 1);
-    // Nothing ever comes: an error at the idle exit, naming what was waited for.
+    // Nothing ever comes: an error at the end, naming what was waited for.
     std::fs::remove_file(dir.path().join("atoms_0.liggghts")).unwrap();
     let r = run(&args);
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(
-        r.stderr.contains("no dump appeared within --idle-exit")
+        r.stderr
+            .contains("no dump appeared before --until-file existed")
             && r.stderr.contains("atoms_*.liggghts"),
+        "{}",
+        r.stderr
+    );
+    let mut idle = args.to_vec();
+    idle.truncate(args.len() - 2);
+    idle.extend(["--idle-exit", "0.2"]);
+    let r = run(&idle);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("no dump appeared within --idle-exit"),
         "{}",
         r.stderr
     );

@@ -6,7 +6,7 @@
 
 mod periodic;
 
-pub use periodic::{MAX_TILT, PeriodicCell, find_pairs_periodic, minimum_image};
+pub use periodic::{MAX_TILT, PeriodicCell, PeriodicError, find_pairs_periodic, minimum_image};
 use rca_scene::Geometry;
 
 /// Two touching particles (row indices, `i < j`) and their overlap in m.
@@ -121,37 +121,20 @@ pub fn exact_overlap(pa: &[f64; 3], pb: &[f64; 3], ra: f64, rb: f64) -> f64 {
     gap(two_sum(ra, rb), &[0, 1, 2].map(|k| two_diff(pb[k], pa[k])))
 }
 
+/// The search over a grid not much larger than the subset ([`find_pairs`]): particles
+/// bucketed by cell, then queried in row order against the 27 cells around their own, in
+/// chunks on the calling rayon pool.
 fn find_pairs_dense(
     pos: &[[f64; 3]],
     radius: &[f64],
     subset: &[u32],
     grid: &Grid,
 ) -> Vec<PairContact> {
-    let [nx, ny, nz] = grid.dims.map(|d| d as usize);
     let cells: Vec<u32> = subset
         .iter()
         .map(|&k| grid.linear(grid.cell_of(&pos[k as usize])) as u32)
         .collect();
-    // Counting sort by cell: the particles of cell c are start[c]..start[c + 1].
-    let mut start = vec![0u32; nx * ny * nz + 1];
-    for &c in &cells {
-        start[c as usize + 1] += 1;
-    }
-    for c in 0..nx * ny * nz {
-        start[c + 1] += start[c];
-    }
-    let mut next = start.clone();
-    let mut bucket_pos = vec![[0.0; 3]; subset.len()];
-    let mut bucket_r = vec![0.0; subset.len()];
-    let mut bucket_row = vec![0u32; subset.len()];
-    for (s, &k) in subset.iter().enumerate() {
-        let at = &mut next[cells[s] as usize];
-        let b = *at as usize;
-        *at += 1;
-        bucket_pos[b] = pos[k as usize];
-        bucket_r[b] = radius[k as usize];
-        bucket_row[b] = k;
-    }
+    let buckets = Buckets::new(pos, radius, subset, &cells, grid.dims.map(|d| d as usize));
     // Queries in row order, so that each row's partners of higher row are all found when it
     // is visited and the output is sorted by (i, j).
     let mut queries: Vec<(u32, u32)> = subset.iter().copied().zip(cells).collect();
@@ -166,26 +149,103 @@ fn find_pairs_dense(
     } else {
         queries.len()
     };
-    let search = |chunk: &[(u32, u32)]| -> Vec<PairContact> {
+    use rayon::prelude::*;
+    let mut parts: Vec<Vec<PairContact>> = queries
+        .par_chunks(per.max(1))
+        .map(|chunk| buckets.search(pos, radius, chunk))
+        .collect();
+    if parts.len() == 1 {
+        parts.pop().unwrap_or_default()
+    } else {
+        parts.concat()
+    }
+}
+
+/// A subset's particles bucketed by cell (a counting sort), with their positions (m) and
+/// radii (m) copied in bucket order, so that the candidates of a run of cells lie together.
+struct Buckets {
+    /// Grid dimensions, cells.
+    dims: [usize; 3],
+    /// The particles of cell `c` are `start[c]..start[c + 1]`.
+    start: Vec<u32>,
+    /// Centre of each bucketed particle, m.
+    pos: Vec<[f64; 3]>,
+    /// Radius of each bucketed particle, m.
+    radius: Vec<f64>,
+    /// Row of each bucketed particle.
+    row: Vec<u32>,
+}
+
+impl Buckets {
+    /// The particles of `subset`, whose linear cells are `cells`, in a grid of `dims`.
+    fn new(
+        pos: &[[f64; 3]],
+        radius: &[f64],
+        subset: &[u32],
+        cells: &[u32],
+        dims: [usize; 3],
+    ) -> Self {
+        let [nx, ny, nz] = dims;
+        // Counting sort by cell: the particles of cell c are start[c]..start[c + 1].
+        let mut start = vec![0u32; nx * ny * nz + 1];
+        for &c in cells {
+            start[c as usize + 1] += 1;
+        }
+        for c in 0..nx * ny * nz {
+            start[c + 1] += start[c];
+        }
+        let mut next = start.clone();
+        let mut bucket_pos = vec![[0.0; 3]; subset.len()];
+        let mut bucket_r = vec![0.0; subset.len()];
+        let mut bucket_row = vec![0u32; subset.len()];
+        for (s, &k) in subset.iter().enumerate() {
+            let at = &mut next[cells[s] as usize];
+            let b = *at as usize;
+            *at += 1;
+            bucket_pos[b] = pos[k as usize];
+            bucket_r[b] = radius[k as usize];
+            bucket_row[b] = k;
+        }
+        Buckets {
+            dims,
+            start,
+            pos: bucket_pos,
+            radius: bucket_r,
+            row: bucket_row,
+        }
+    }
+
+    /// The nine runs of cells (bucket ranges) around linear cell `c`, how many of them there
+    /// are (fewer at the grid's faces), and how many candidates they hold.
+    fn runs_around(&self, c: usize) -> ([(usize, usize); 9], usize, usize) {
+        let [nx, ny, nz] = self.dims;
+        let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+        let mut runs = [(0usize, 0usize); 9];
+        let (mut n_runs, mut n_candidates) = (0, 0);
+        for z in cz.saturating_sub(1)..=(cz + 1).min(nz - 1) {
+            for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+                let row = (z * ny + y) * nx;
+                let run = (
+                    self.start[row + x0] as usize,
+                    self.start[row + x1 + 1] as usize,
+                );
+                n_candidates += run.1 - run.0;
+                runs[n_runs] = run;
+                n_runs += 1;
+            }
+        }
+        (runs, n_runs, n_candidates)
+    }
+
+    /// The contacts of the queries `chunk` (`(row, linear cell)`, in row order) with partners
+    /// of higher row, sorted by `(i, j)`; `pos` and `radius` (m) are indexed by row.
+    fn search(&self, pos: &[[f64; 3]], radius: &[f64], chunk: &[(u32, u32)]) -> Vec<PairContact> {
         let mut out = Vec::with_capacity(chunk.len() + chunk.len() / 8);
         let mut found: Vec<(u32, u32)> = Vec::new();
         for &(i, c) in chunk {
-            let c = c as usize;
-            let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
             let (pi, ri) = (&pos[i as usize], radius[i as usize]);
-            let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
-            // The nine runs of cells around the particle's, and how many candidates they hold.
-            let mut runs = [(0usize, 0usize); 9];
-            let (mut n_runs, mut n_candidates) = (0, 0);
-            for z in cz.saturating_sub(1)..=(cz + 1).min(nz - 1) {
-                for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-                    let row = (z * ny + y) * nx;
-                    let run = (start[row + x0] as usize, start[row + x1 + 1] as usize);
-                    n_candidates += run.1 - run.0;
-                    runs[n_runs] = run;
-                    n_runs += 1;
-                }
-            }
+            let (runs, n_runs, n_candidates) = self.runs_around(c as usize);
             // Every candidate is tested and written; only partners of higher row within reach
             // advance the count. Whether a candidate touches is unpredictable, so a branch per
             // candidate would cost more than the arithmetic.
@@ -194,9 +254,9 @@ fn find_pairs_dense(
             let mut n = 0;
             for &(b0, b1) in &runs[..n_runs] {
                 for b in b0..b1 {
-                    let j = bucket_row[b];
-                    let d2 = dist2(pi, &bucket_pos[b]);
-                    let sum = ri + bucket_r[b];
+                    let j = self.row[b];
+                    let d2 = dist2(pi, &self.pos[b]);
+                    let sum = ri + self.radius[b];
                     found[n] = (j, b as u32);
                     n += usize::from((j > i) & (d2 < sum * sum * NEAR));
                 }
@@ -205,7 +265,7 @@ fn find_pairs_dense(
             found.sort_unstable_by_key(|f| f.0);
             out.extend(found.iter().filter_map(|&(j, b)| {
                 let b = b as usize;
-                overlap(pi, &bucket_pos[b], ri, bucket_r[b]).map(|delta| PairContact {
+                overlap(pi, &self.pos[b], ri, self.radius[b]).map(|delta| PairContact {
                     i,
                     j,
                     delta,
@@ -213,13 +273,6 @@ fn find_pairs_dense(
             }));
         }
         out
-    };
-    use rayon::prelude::*;
-    let mut parts: Vec<Vec<PairContact>> = queries.par_chunks(per.max(1)).map(search).collect();
-    if parts.len() == 1 {
-        parts.pop().unwrap_or_default()
-    } else {
-        parts.concat()
     }
 }
 

@@ -178,17 +178,16 @@ impl PeriodicCell {
         gap(two_sum(ra, rb), &comp)
     }
 
-    /// Errors if a tilt is beyond [`MAX_TILT`] of its edge (the nearest image would not be
-    /// found reliably).
-    pub fn check_tilt(&self) -> Result<(), String> {
+    /// [`PeriodicError::Tilt`] if a tilt is beyond [`MAX_TILT`] of its edge (the nearest
+    /// image would not be found reliably).
+    pub fn check_tilt(&self) -> Result<(), PeriodicError> {
         for (t, e, name) in [(0, 0, "xy"), (1, 0, "xz"), (2, 1, "yz")] {
             if self.tilt[t].abs() > MAX_TILT * self.len[e] {
-                return Err(format!(
-                    "the cell's tilt {name} = {} m is {:.3} of its edge ({} m); tilts up to {MAX_TILT} of an edge are supported (LAMMPS keeps them within 0.5 unless `box tilt large`)",
-                    self.tilt[t],
-                    self.tilt[t].abs() / self.len[e],
-                    self.len[e]
-                ));
+                return Err(PeriodicError::Tilt {
+                    name,
+                    tilt: self.tilt[t],
+                    edge: self.len[e],
+                });
             }
         }
         Ok(())
@@ -226,6 +225,45 @@ impl PeriodicCell {
     }
 }
 
+/// A periodic cell the pair search cannot work in ([`PeriodicCell::check_tilt`],
+/// [`find_pairs_periodic`]).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum PeriodicError {
+    /// The cell is not wider than the largest particle diameter across a periodic axis: a
+    /// particle would touch its own image.
+    #[error(
+        "{}, not more than the largest particle diameter ({diameter} m): a particle would touch its own image",
+        if *triclinic {
+            format!("the cell is {width} m wide across periodic edge {}", ["a", "b", "c"][*axis])
+        } else {
+            format!("the box is {width} m long along periodic axis {}", ["x", "y", "z"][*axis])
+        }
+    )]
+    TooNarrow {
+        /// The periodic axis (0, 1, 2: x, y, z, or edges a, b, c of a tilted cell).
+        axis: usize,
+        /// Whether the cell is tilted (the width is then across the edge, not along it).
+        triclinic: bool,
+        /// The cell's width there, m.
+        width: f64,
+        /// The largest diameter among the particles searched, m.
+        diameter: f64,
+    },
+    /// A tilt beyond [`MAX_TILT`] of the edge it leans along.
+    #[error(
+        "the cell's tilt {name} = {tilt} m is {:.3} of its edge ({edge} m); tilts up to {MAX_TILT} of an edge are supported (LAMMPS keeps them within 0.5 unless `box tilt large`)",
+        tilt.abs() / edge
+    )]
+    Tilt {
+        /// `xy`, `xz` or `yz`.
+        name: &'static str,
+        /// The tilt, m.
+        tilt: f64,
+        /// The edge it leans along, m.
+        edge: f64,
+    },
+}
+
 /// The largest supported tilt, as a fraction of the edge it leans along (`|xy| / lx`,
 /// `|xz| / lx`, `|yz| / ly`). LAMMPS keeps tilts within half an edge unless told `box tilt
 /// large`, flipping the cell when a deformation takes them further, and a dump between two
@@ -242,14 +280,15 @@ pub fn minimum_image(a: [f64; 3], b: [f64; 3], cell: &PeriodicCell) -> [f64; 3] 
 /// of its nearest image in `cell`. Positions may lie outside the cell (LIGGGHTS remaps them
 /// only when it rebuilds its neighbour lists). Each pair is one contact: in a cell narrower
 /// than `2 (ri + rj)` two images of one partner could both touch, and only the nearest counts.
-/// Errors if the cell is not wider than the largest diameter across a periodic axis (a
-/// particle would touch its own image).
+/// [`PeriodicError::TooNarrow`] if the cell is not wider than the largest diameter across a
+/// periodic axis (a particle would touch its own image), [`PeriodicError::Tilt`] as
+/// [`PeriodicCell::check_tilt`].
 pub fn find_pairs_periodic(
     pos: &[[f64; 3]],
     radius: &[f64],
     subset: &[u32],
     cell: &PeriodicCell,
-) -> Result<Vec<PairContact>, String> {
+) -> Result<Vec<PairContact>, PeriodicError> {
     if !cell.any() {
         return Ok(find_pairs(pos, radius, subset));
     }
@@ -261,92 +300,16 @@ pub fn find_pairs_periodic(
     let width = [0, 1, 2].map(|k| cell.width(k));
     for k in 0..3 {
         if cell.periodic[k] && !(width[k] > reach && width[k].is_finite()) {
-            let what = if cell.triclinic() {
-                format!(
-                    "the cell is {} m wide across periodic edge {}",
-                    width[k],
-                    ["a", "b", "c"][k]
-                )
-            } else {
-                format!(
-                    "the box is {} m long along periodic axis {}",
-                    width[k],
-                    ["x", "y", "z"][k]
-                )
-            };
-            return Err(format!(
-                "{what}, not more than the largest particle diameter ({reach} m): a particle would touch its own image"
-            ));
+            return Err(PeriodicError::TooNarrow {
+                axis: k,
+                triclinic: cell.triclinic(),
+                width: width[k],
+                diameter: reach,
+            });
         }
     }
     cell.check_tilt()?;
-    // Candidates with radii a little larger than the real ones, so that rounding in the
-    // wrapped positions cannot lose a contact; the overlaps come from the positions as given.
-    let grow = 1.0 + 1e-9;
-    let mut apos = Vec::with_capacity(subset.len() * 2);
-    let mut arad = Vec::with_capacity(subset.len() * 2);
-    let mut orig: Vec<u32> = Vec::with_capacity(subset.len() * 2);
-    let mut frac = Vec::with_capacity(subset.len());
-    for &k in subset {
-        let (w, f) = cell.wrap(pos[k as usize]);
-        apos.push(w);
-        frac.push(f);
-        arad.push(radius[k as usize] * grow);
-        orig.push(k);
-    }
-    let n_real = subset.len() as u32;
-    let near = reach * grow;
-    for q in 0..subset.len() {
-        let (w, f) = (apos[q], frac[q]);
-        // Shifts per edge: 0, and ±1 where the particle is within reach of a face.
-        let shifts = |k: usize| -> Vec<f64> {
-            let mut s = vec![0.0];
-            if cell.periodic[k] {
-                if f[k] * width[k] < near {
-                    s.push(1.0);
-                }
-                if (1.0 - f[k]) * width[k] < near {
-                    s.push(-1.0);
-                }
-            }
-            s
-        };
-        let (sa, sb, sc) = (shifts(0), shifts(1), shifts(2));
-        for &na in &sa {
-            for &nb in &sb {
-                for &nc in &sc {
-                    if na == 0.0 && nb == 0.0 && nc == 0.0 {
-                        continue;
-                    }
-                    let mut g = w;
-                    for (n, k) in [(na, 0), (nb, 1), (nc, 2)] {
-                        if n != 0.0 {
-                            let e = cell.edge(k);
-                            for m in 0..3 {
-                                g[m] += n * e[m];
-                            }
-                        }
-                    }
-                    apos.push(g);
-                    arad.push(arad[q]);
-                    orig.push(subset[q]);
-                }
-            }
-        }
-    }
-    let all: Vec<u32> = (0..apos.len() as u32).collect();
-    let mut found: Vec<(u32, u32)> = find_pairs(&apos, &arad, &all)
-        .into_iter()
-        // A pair of two images is also found between a particle and an image.
-        .filter(|c| c.i < n_real || c.j < n_real)
-        .map(|c| {
-            let (a, b) = (orig[c.i as usize], orig[c.j as usize]);
-            (a.min(b), a.max(b))
-        })
-        .filter(|(a, b)| a != b)
-        .collect();
-    found.sort_unstable();
-    found.dedup();
+    let found = Images::new(pos, radius, subset, cell, &width, reach).pairs();
     // Overlaps from the nearest image of the positions as given, like the consistency check.
     Ok(found
         .into_iter()
@@ -356,6 +319,118 @@ pub fn find_pairs_periodic(
             (delta > 0.0).then_some(PairContact { i, j, delta })
         })
         .collect())
+}
+
+/// The particles of a subset wrapped into a periodic cell, followed by their images near the
+/// periodic faces: what the ordinary pair search runs over.
+struct Images {
+    /// Centres, the wrapped particles in subset order and then the images, m.
+    pos: Vec<[f64; 3]>,
+    /// Candidate radii, a little larger than the real ones, m.
+    radius: Vec<f64>,
+    /// Row of the particle each centre stands for.
+    orig: Vec<u32>,
+    /// Number of wrapped particles (the first centres).
+    n_real: u32,
+}
+
+impl Images {
+    /// The particles of `subset` wrapped into `cell`, and their images one edge away along
+    /// each periodic edge whose face they are within `reach` of (m, the largest diameter;
+    /// `width` is the cell's width across each edge, m).
+    fn new(
+        pos: &[[f64; 3]],
+        radius: &[f64],
+        subset: &[u32],
+        cell: &PeriodicCell,
+        width: &[f64; 3],
+        reach: f64,
+    ) -> Self {
+        // Candidates with radii a little larger than the real ones, so that rounding in the
+        // wrapped positions cannot lose a contact; the overlaps come from the positions as given.
+        let grow = 1.0 + 1e-9;
+        let mut apos = Vec::with_capacity(subset.len() * 2);
+        let mut arad = Vec::with_capacity(subset.len() * 2);
+        let mut orig: Vec<u32> = Vec::with_capacity(subset.len() * 2);
+        let mut frac = Vec::with_capacity(subset.len());
+        for &k in subset {
+            let (w, f) = cell.wrap(pos[k as usize]);
+            apos.push(w);
+            frac.push(f);
+            arad.push(radius[k as usize] * grow);
+            orig.push(k);
+        }
+        let n_real = subset.len() as u32;
+        let near = reach * grow;
+        for q in 0..subset.len() {
+            let (w, f) = (apos[q], frac[q]);
+            let shifts = |k: usize| face_shifts(cell, k, f[k], width[k], near);
+            let (sa, sb, sc) = (shifts(0), shifts(1), shifts(2));
+            for &na in &sa {
+                for &nb in &sb {
+                    for &nc in &sc {
+                        if na == 0.0 && nb == 0.0 && nc == 0.0 {
+                            continue;
+                        }
+                        let mut g = w;
+                        for (n, k) in [(na, 0), (nb, 1), (nc, 2)] {
+                            if n != 0.0 {
+                                let e = cell.edge(k);
+                                for m in 0..3 {
+                                    g[m] += n * e[m];
+                                }
+                            }
+                        }
+                        apos.push(g);
+                        arad.push(arad[q]);
+                        orig.push(subset[q]);
+                    }
+                }
+            }
+        }
+        Images {
+            pos: apos,
+            radius: arad,
+            orig,
+            n_real,
+        }
+    }
+
+    /// The pairs of rows `(i, j)`, `i < j`, sorted and each once, of which a particle and an
+    /// image (or two particles) touch with the candidate radii.
+    fn pairs(&self) -> Vec<(u32, u32)> {
+        let n_real = self.n_real;
+        let all: Vec<u32> = (0..self.pos.len() as u32).collect();
+        let mut found: Vec<(u32, u32)> = find_pairs(&self.pos, &self.radius, &all)
+            .into_iter()
+            // A pair of two images is also found between a particle and an image.
+            .filter(|c| c.i < n_real || c.j < n_real)
+            .map(|c| {
+                let (a, b) = (self.orig[c.i as usize], self.orig[c.j as usize]);
+                (a.min(b), a.max(b))
+            })
+            .filter(|(a, b)| a != b)
+            .collect();
+        found.sort_unstable();
+        found.dedup();
+        found
+    }
+}
+
+/// Shifts along edge `k` (whole edges) of the images of a particle at fractional coordinate
+/// `f` along it, in a cell `width` (m) across it: 0, and ±1 where the particle is within
+/// `near` (m) of a periodic face.
+fn face_shifts(cell: &PeriodicCell, k: usize, f: f64, width: f64, near: f64) -> Vec<f64> {
+    let mut s = vec![0.0];
+    if cell.periodic[k] {
+        if f * width < near {
+            s.push(1.0);
+        }
+        if (1.0 - f) * width < near {
+            s.push(-1.0);
+        }
+    }
+    s
 }
 
 #[cfg(test)]
@@ -626,7 +701,7 @@ mod tests {
     fn a_box_no_longer_than_a_diameter_is_refused() {
         let cell = PeriodicCell::orthogonal([0.0; 3], [0.01, 1.0, 1.0], [true, false, false]);
         let e = find_pairs_periodic(&[[0.0; 3], [0.005, 0.0, 0.0]], &[0.005; 2], &[0, 1], &cell);
-        assert!(e.unwrap_err().contains("own image"));
+        assert!(e.unwrap_err().to_string().contains("own image"));
         // A tilted cell whose edges are long but whose width across them is not.
         let cell = PeriodicCell {
             lo: [0.0; 3],
@@ -635,7 +710,7 @@ mod tests {
             periodic: [false, true, false],
         };
         let e = find_pairs_periodic(&[[0.0; 3], [0.05, 0.0, 0.0]], &[0.005; 2], &[0, 1], &cell);
-        let e = e.unwrap_err();
+        let e = e.unwrap_err().to_string();
         assert!(e.contains("wide across periodic edge b"), "{e}");
         // A tilt past the supported fraction of its edge.
         let cell = PeriodicCell {
@@ -645,7 +720,25 @@ mod tests {
             periodic: [true; 3],
         };
         let e = find_pairs_periodic(&[[0.0; 3], [0.05, 0.0, 0.0]], &[0.005; 2], &[0, 1], &cell);
-        let e = e.unwrap_err();
+        let e = e.unwrap_err().to_string();
         assert!(e.contains("tilt xy = 0.07 m is 0.700 of its edge"), "{e}");
+        assert_eq!(
+            e,
+            "the cell's tilt xy = 0.07 m is 0.700 of its edge (0.1 m); tilts up to 0.6 of an edge are supported (LAMMPS keeps them within 0.5 unless `box tilt large`)"
+        );
+        let narrow = |triclinic| PeriodicError::TooNarrow {
+            axis: 1,
+            triclinic,
+            width: 0.011,
+            diameter: 0.02,
+        };
+        assert_eq!(
+            narrow(false).to_string(),
+            "the box is 0.011 m long along periodic axis y, not more than the largest particle diameter (0.02 m): a particle would touch its own image"
+        );
+        assert_eq!(
+            narrow(true).to_string(),
+            "the cell is 0.011 m wide across periodic edge b, not more than the largest particle diameter (0.02 m): a particle would touch its own image"
+        );
     }
 }

@@ -423,6 +423,327 @@ fn pair_force(
     }
 }
 
+/// One task per block: its particles' forces and torques, its rows' pair data, and copies of
+/// the pairs reaching it from earlier blocks.
+struct Task<'a> {
+    /// The block's particles are `lo..hi`.
+    lo: usize,
+    hi: usize,
+    /// Forces (N) and torques (N m) of the block's particles.
+    f: &'a mut [V3],
+    t: &'a mut [V3],
+    /// The block's pair rows: pairs, `Ri + Rj` (m), states, touch flags, forces on i (N).
+    pairs: &'a [(u32, u32)],
+    radsum: &'a [f64],
+    state: &'a mut [PairState],
+    touch: &'a mut [bool],
+    force: &'a mut [V3],
+    cross: Vec<Cross>,
+    /// Wall slots of the block's particles (from `w0`).
+    wslots: &'a mut [WallSlot],
+    w0: u32,
+    /// CSR of the wall slots of all particles (`Lists::wall_start`).
+    wall_start: &'a [u32],
+    /// Positions of all particles at the build, m.
+    x_build: &'a [V3],
+    /// Velocities and spins after the half-kick, m/s and rad/s.
+    v_next: &'a mut [V3],
+    omega_next: &'a mut [V3],
+    /// Positions after the next step's first half (when drifting), m.
+    x_next: &'a mut [V3],
+}
+
+/// What every block's task reads besides its [`Task`]: the particles, the contact law, the
+/// walls, and the constants of this force computation.
+struct BlockInput<'a> {
+    view: View<'a>,
+    table: &'a ContactTable,
+    walls: &'a [Wall],
+    /// Atom type of the walls.
+    wall_type: u32,
+    /// Gravitational acceleration, m/s².
+    gravity: V3,
+    /// Time step `dt`, s; `dtf = dt / 2`, s; `dtfrotate = dtf / INERTIA`, s.
+    dt: f64,
+    dtf: f64,
+    dtfrotate: f64,
+    /// Advance the contact histories.
+    update: bool,
+    /// Do the final half-kick.
+    integrate: bool,
+    /// Do the next step's first half too.
+    drift: bool,
+    /// Squared displacement from the build position (m²) past which the lists are rebuilt.
+    trigger: f64,
+}
+
+impl Lists {
+    /// Cuts the arrays into one [`Task`] per block (`f`, `t`: the forces and torques of all
+    /// particles; `drift`: the tasks also write the next step's positions, into `x_next`).
+    /// The pairs reaching each block from earlier ones are copied here, before any sweep.
+    fn block_tasks<'a>(
+        &'a mut self,
+        f: &'a mut [V3],
+        t: &'a mut [V3],
+        drift: bool,
+    ) -> Vec<Task<'a>> {
+        let l = self;
+        let nb = l.blocks.len() - 1;
+        let mut crosses: Vec<Vec<Cross>> = l
+            .cross
+            .iter()
+            .map(|ks| {
+                ks.iter()
+                    .map(|&k| Cross {
+                        pair: l.pairs[k as usize],
+                        radsum: l.radsum[k as usize],
+                        state: l.state[k as usize],
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut tasks = Vec::with_capacity(nb);
+        let n = f.len();
+        l.v_next.resize(n, ZERO);
+        l.omega_next.resize(n, ZERO);
+        l.x_next.resize(if drift { n } else { 0 }, ZERO);
+        let (mut f, mut t) = (f, t);
+        let (mut pairs, mut radsum) = (l.pairs.as_slice(), l.radsum.as_slice());
+        let (mut state, mut touch, mut force) = (
+            l.state.as_mut_slice(),
+            l.touch.as_mut_slice(),
+            l.force.as_mut_slice(),
+        );
+        let mut wslots = l.walls.as_mut_slice();
+        let (mut vn, mut wn) = (l.v_next.as_mut_slice(), l.omega_next.as_mut_slice());
+        let mut xn = l.x_next.as_mut_slice();
+        let (wall_start, x_build) = (l.wall_start.as_slice(), l.x_build.as_slice());
+        for b in 0..nb {
+            let (lo, hi) = (l.blocks[b], l.blocks[b + 1]);
+            let (p0, p1) = (l.row_start[lo] as usize, l.row_start[hi] as usize);
+            let (w0, w1) = (wall_start[lo], wall_start[hi]);
+            let cross = std::mem::take(&mut crosses[b]);
+            let (fh, ft) = f.split_at_mut(hi - lo);
+            let (th, tt) = t.split_at_mut(hi - lo);
+            let (ph, pt) = pairs.split_at(p1 - p0);
+            let (rh, rt) = radsum.split_at(p1 - p0);
+            let (sh, st) = state.split_at_mut(p1 - p0);
+            let (ch, ct) = touch.split_at_mut(p1 - p0);
+            let (oh, ot) = force.split_at_mut(p1 - p0);
+            let (wh, wt) = wslots.split_at_mut((w1 - w0) as usize);
+            let (vh, vt) = vn.split_at_mut(hi - lo);
+            let (mh, mt) = wn.split_at_mut(hi - lo);
+            let (xh, xt) = xn.split_at_mut(if drift { hi - lo } else { 0 });
+            tasks.push(Task {
+                lo,
+                hi,
+                f: fh,
+                t: th,
+                pairs: ph,
+                radsum: rh,
+                state: sh,
+                touch: ch,
+                force: oh,
+                cross,
+                wslots: wh,
+                w0,
+                wall_start,
+                x_build,
+                v_next: vh,
+                omega_next: mh,
+                x_next: xh,
+            });
+            (f, t, pairs, radsum, state, touch, force) = (ft, tt, pt, rt, st, ct, ot);
+            (wslots, vn, wn, xn) = (wt, vt, mt, xt);
+        }
+        tasks
+    }
+}
+
+/// A block's task: its pair sweeps, then, its particles being complete, their walls, gravity
+/// and kicks. Returns whether one of its particles drifted more than half the skin from its
+/// build position, and the task's wall-clock time, s.
+#[inline(always)]
+fn run_block(input: &BlockInput, task: Task) -> (bool, f64) {
+    let started = Instant::now();
+    let Task {
+        lo,
+        hi,
+        f,
+        t,
+        pairs,
+        radsum,
+        state,
+        touch,
+        force,
+        mut cross,
+        wslots,
+        w0,
+        wall_start,
+        x_build,
+        v_next,
+        omega_next,
+        x_next,
+    } = task;
+    let mut moved = false;
+    f.fill(ZERO);
+    t.fill(ZERO);
+    sweep_cross(input, lo, &mut cross, f, t);
+    sweep_rows(input, lo, hi, pairs, radsum, state, touch, force, f, t);
+    // The block's particles are complete: walls in wall order, gravity last, then the
+    // half-kick (into `v_next`: other blocks may still read the velocities).
+    for q in 0..hi - lo {
+        let i = lo + q;
+        let mut fi = f[q];
+        let mut ti = t[q];
+        let ws = &mut wslots[(wall_start[i] - w0) as usize..(wall_start[i + 1] - w0) as usize];
+        wall_forces(input, i, ws, &mut fi, &mut ti);
+        add_assign(&mut fi, scale(input.gravity, input.view.mass[i]));
+        f[q] = fi;
+        t[q] = ti;
+        if input.integrate {
+            moved |= kick_particle(input, i, q, fi, ti, x_build, v_next, omega_next, x_next);
+        }
+    }
+    (moved, started.elapsed().as_secs_f64())
+}
+
+/// The pairs from earlier blocks, in pair order: only j is the block's (`f`, `t`: the
+/// block's forces, N, and torques, N m, from particle `lo`); the history is a copy.
+#[inline(always)]
+fn sweep_cross(input: &BlockInput, lo: usize, cross: &mut [Cross], f: &mut [V3], t: &mut [V3]) {
+    for c in cross {
+        let mut was = true;
+        if let Some(o) = pair_force(
+            &input.view,
+            input.table,
+            c.pair,
+            c.radsum,
+            &mut c.state,
+            &mut was,
+            input.update,
+            input.dt,
+        ) {
+            let j = c.pair.1 as usize - lo;
+            sub_assign(&mut f[j], o.force);
+            add_assign(&mut t[j], o.torque_j);
+        }
+    }
+}
+
+/// The block's own pair rows, in pair order (`f`, `t`: the block's forces, N, and torques,
+/// N m, from particle `lo`): i is always the block's, j too when below `hi`. A touching
+/// pair's force on i goes into `force`.
+#[inline(always)]
+fn sweep_rows(
+    input: &BlockInput,
+    lo: usize,
+    hi: usize,
+    pairs: &[(u32, u32)],
+    radsum: &[f64],
+    state: &mut [PairState],
+    touch: &mut [bool],
+    force: &mut [V3],
+    f: &mut [V3],
+    t: &mut [V3],
+) {
+    let (view, table, update, dt) = (&input.view, input.table, input.update, input.dt);
+    for ((((&pair, &rs), st), tc), out) in pairs.iter().zip(radsum).zip(state).zip(touch).zip(force)
+    {
+        if let Some(o) = pair_force(view, table, pair, rs, st, tc, update, dt) {
+            let (i, j) = (pair.0 as usize, pair.1 as usize);
+            add_assign(&mut f[i - lo], o.force);
+            add_assign(&mut t[i - lo], o.torque_i);
+            if j < hi {
+                sub_assign(&mut f[j - lo], o.force);
+                add_assign(&mut t[j - lo], o.torque_j);
+            }
+            *out = o.force;
+        }
+    }
+}
+
+/// Adds the forces (N) and torques (N m) of particle `i`'s walls to `fi`, `ti`, in wall
+/// order (`ws`: its wall slots; a slot out of contact has its history cleared).
+#[inline(always)]
+fn wall_forces(input: &BlockInput, i: usize, ws: &mut [WallSlot], fi: &mut V3, ti: &mut V3) {
+    let view = &input.view;
+    for slot in ws {
+        match input.walls[slot.wall as usize].hit(view.x[i], view.radius[i]) {
+            Some(hit) => {
+                let c = ContactIn {
+                    delta: hit.delta,
+                    r: hit.r,
+                    radi: view.radius[i],
+                    radj: 0.0,
+                    mi: view.mass[i],
+                    mj: 0.0,
+                    vrel: view.v[i],
+                    omega_i: view.omega[i],
+                    omega_j: ZERO,
+                    itype: view.typ[i],
+                    jtype: input.wall_type,
+                    is_wall: true,
+                };
+                let o = hertz::<true>(input.table, &c, &mut slot.shear, input.update, input.dt);
+                add_assign(fi, o.force);
+                add_assign(ti, o.torque_i);
+                slot.out = Some((hit, o.force));
+            }
+            None => {
+                slot.shear = ZERO;
+                slot.out = None;
+            }
+        }
+    }
+}
+
+/// The final half-kick of particle `i` (the block's `q`-th) with its force `fi` (N) and
+/// torque `ti` (N m), into `v_next` and `omega_next`; when drifting, also the next step's
+/// first half with the same forces, into `x_next`. Returns whether it then is more than half
+/// the skin from its build position (`x_build`, m).
+#[inline(always)]
+fn kick_particle(
+    input: &BlockInput,
+    i: usize,
+    q: usize,
+    fi: V3,
+    ti: V3,
+    x_build: &[V3],
+    v_next: &mut [V3],
+    omega_next: &mut [V3],
+    x_next: &mut [V3],
+) -> bool {
+    let view = &input.view;
+    let mut moved = false;
+    let dtfm = input.dtf / view.mass[i];
+    let dtirotate = input.dtfrotate / (view.radius[i] * view.radius[i] * view.mass[i]);
+    let (mut v, mut w) = (view.v[i], view.omega[i]);
+    for k in 0..3 {
+        v[k] += dtfm * fi[k];
+        w[k] += dtirotate * ti[k];
+    }
+    if input.drift {
+        // The next step's first half, with the same forces.
+        let mut xi = view.x[i];
+        for k in 0..3 {
+            v[k] += dtfm * fi[k];
+            xi[k] += input.dt * v[k];
+        }
+        for k in 0..3 {
+            w[k] += dtirotate * ti[k];
+        }
+        if let Some(b) = x_build.get(i) {
+            let d = [xi[0] - b[0], xi[1] - b[1], xi[2] - b[2]];
+            moved = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > input.trigger;
+        }
+        x_next[q] = xi;
+    }
+    v_next[q] = v;
+    omega_next[q] = w;
+    moved
+}
+
 impl Engine {
     /// An empty system.
     pub fn new(
@@ -554,6 +875,8 @@ impl Engine {
         l.split(rayon::current_num_threads());
     }
 
+    /// Rebuilds the neighbour lists: re-sorts the particles into cell order, lists the pairs
+    /// and walls within reach with the histories carried over, and splits the blocks.
     fn rebuild(&mut self) {
         let old = std::mem::take(&mut self.lists);
         // Cell order; `order[k]` is the old index of the new k-th particle.
@@ -563,90 +886,8 @@ impl Engine {
         let p = &self.p;
         let pairs = cells.pairs(&p.x, &p.radius, self.skin);
         let np = pairs.len();
-        let mut radsum = vec![0.0; np];
-        let mut state = vec![PairState::default(); np];
-        let mut touch = vec![false; np];
-        let table = &self.table;
-        radsum
-            .par_chunks_mut(PAIR_CHUNK)
-            .zip(state.par_chunks_mut(PAIR_CHUNK))
-            .zip(touch.par_chunks_mut(PAIR_CHUNK))
-            .zip(pairs.par_chunks(PAIR_CHUNK))
-            .for_each(|(((rs, st), tc), new)| {
-                for (((&(i, j), r), s), t) in new.iter().zip(rs).zip(st).zip(tc) {
-                    let (i, j) = (i as usize, j as usize);
-                    let c = ContactIn {
-                        delta: ZERO,
-                        r: 0.0,
-                        radi: p.radius[i],
-                        radj: p.radius[j],
-                        mi: p.mass[i],
-                        mj: p.mass[j],
-                        vrel: ZERO,
-                        omega_i: ZERO,
-                        omega_j: ZERO,
-                        itype: p.typ[i],
-                        jtype: p.typ[j],
-                        is_wall: false,
-                    };
-                    let pc = PairConst::new::<false>(table, &c);
-                    *r = pc.radsum;
-                    s.reff = pc.reff;
-                    s.meff = pc.meff;
-                    s.coef = pc.coef;
-                    if let Some((shear, was)) = carry_over(&old, order[i], order[j]) {
-                        s.shear = shear;
-                        *t = was;
-                    }
-                }
-            });
-
-        // Walls within reach: the distance to a wall changes by at most the displacement
-        // (every shape's distance is 1-Lipschitz), and a particle moves at most half the skin
-        // before the next build, so `d < r + skin` keeps every wall it can touch.
-        let skin = self.skin;
-        let walls = &self.walls;
-        let per: Vec<(Vec<u32>, Vec<WallSlot>)> = (0..p.len())
-            .into_par_iter()
-            .with_min_len(MIN_LEN)
-            .fold(
-                || (Vec::new(), Vec::new()),
-                |(mut counts, mut slots): (Vec<u32>, Vec<WallSlot>), i| {
-                    let before = slots.len();
-                    let o = order[i] as usize;
-                    let prev: &[WallSlot] = if o < old.len() {
-                        &old.walls[old.wall_start[o] as usize..old.wall_start[o + 1] as usize]
-                    } else {
-                        &[]
-                    };
-                    for (w, wall) in walls.iter().enumerate() {
-                        if wall.signed_distance(p.x[i]) < p.radius[i] + skin {
-                            let shear = prev
-                                .iter()
-                                .find(|s| s.wall == w as u32)
-                                .map_or(ZERO, |s| s.shear);
-                            slots.push(WallSlot {
-                                wall: w as u32,
-                                shear,
-                                out: None,
-                            });
-                        }
-                    }
-                    counts.push((slots.len() - before) as u32);
-                    (counts, slots)
-                },
-            )
-            .collect();
-        let mut wall_start = Vec::with_capacity(p.len() + 1);
-        wall_start.push(0u32);
-        let mut wslots = Vec::with_capacity(per.iter().map(|c| c.1.len()).sum());
-        for (counts, slots) in per {
-            for c in counts {
-                let last = *wall_start.last().unwrap_or(&0);
-                wall_start.push(last + c);
-            }
-            wslots.extend(slots);
-        }
+        let (radsum, state, touch) = pair_states(&self.table, p, &pairs, &old, order);
+        let (wall_start, wslots) = wall_slots(&self.walls, p, self.skin, &old, order);
         let mut force = old.force;
         force.clear();
         force.resize(np, ZERO);
@@ -697,239 +938,35 @@ impl Engine {
             self.lists.split(rayon::current_num_threads());
         }
         let dt = self.dt;
-        let table = &self.table;
         let l = &mut self.lists;
         let p = &mut self.p;
-        let view = View {
-            x: &p.x,
-            v: &p.v,
-            omega: &p.omega,
-            radius: &p.radius,
-            mass: &p.mass,
-            typ: &p.typ,
-        };
-        // One task per block: its particles' forces and torques, its rows' pair data, and
-        // copies of the pairs reaching it from earlier blocks.
-        struct Task<'a> {
-            lo: usize,
-            hi: usize,
-            f: &'a mut [V3],
-            t: &'a mut [V3],
-            pairs: &'a [(u32, u32)],
-            radsum: &'a [f64],
-            state: &'a mut [PairState],
-            touch: &'a mut [bool],
-            force: &'a mut [V3],
-            cross: Vec<Cross>,
-            /// Wall slots of the block's particles (from `w0`).
-            wslots: &'a mut [WallSlot],
-            w0: u32,
-            /// Velocities and spins after the half-kick, m/s and rad/s.
-            v_next: &'a mut [V3],
-            omega_next: &'a mut [V3],
-            x_next: &'a mut [V3],
-        }
-        let nb = l.blocks.len() - 1;
-        let mut crosses: Vec<Vec<Cross>> = l
-            .cross
-            .iter()
-            .map(|ks| {
-                ks.iter()
-                    .map(|&k| Cross {
-                        pair: l.pairs[k as usize],
-                        radsum: l.radsum[k as usize],
-                        state: l.state[k as usize],
-                    })
-                    .collect()
-            })
-            .collect();
-        let mut tasks = Vec::with_capacity(nb);
-        let n = p.len();
-        l.v_next.resize(n, ZERO);
-        l.omega_next.resize(n, ZERO);
-        l.x_next.resize(if drift { n } else { 0 }, ZERO);
-        {
-            let (mut f, mut t) = (p.f.as_mut_slice(), p.torque.as_mut_slice());
-            let (mut pairs, mut radsum) = (l.pairs.as_slice(), l.radsum.as_slice());
-            let (mut state, mut touch, mut force) = (
-                l.state.as_mut_slice(),
-                l.touch.as_mut_slice(),
-                l.force.as_mut_slice(),
-            );
-            let mut wslots = l.walls.as_mut_slice();
-            let (mut vn, mut wn) = (l.v_next.as_mut_slice(), l.omega_next.as_mut_slice());
-            let mut xn = l.x_next.as_mut_slice();
-            for b in 0..nb {
-                let (lo, hi) = (l.blocks[b], l.blocks[b + 1]);
-                let (p0, p1) = (l.row_start[lo] as usize, l.row_start[hi] as usize);
-                let (w0, w1) = (l.wall_start[lo], l.wall_start[hi]);
-                let cross = std::mem::take(&mut crosses[b]);
-                let (fh, ft) = f.split_at_mut(hi - lo);
-                let (th, tt) = t.split_at_mut(hi - lo);
-                let (ph, pt) = pairs.split_at(p1 - p0);
-                let (rh, rt) = radsum.split_at(p1 - p0);
-                let (sh, st) = state.split_at_mut(p1 - p0);
-                let (ch, ct) = touch.split_at_mut(p1 - p0);
-                let (oh, ot) = force.split_at_mut(p1 - p0);
-                let (wh, wt) = wslots.split_at_mut((w1 - w0) as usize);
-                let (vh, vt) = vn.split_at_mut(hi - lo);
-                let (mh, mt) = wn.split_at_mut(hi - lo);
-                let (xh, xt) = xn.split_at_mut(if drift { hi - lo } else { 0 });
-                tasks.push(Task {
-                    lo,
-                    hi,
-                    f: fh,
-                    t: th,
-                    pairs: ph,
-                    radsum: rh,
-                    state: sh,
-                    touch: ch,
-                    force: oh,
-                    cross,
-                    wslots: wh,
-                    w0,
-                    v_next: vh,
-                    omega_next: mh,
-                    x_next: xh,
-                });
-                (f, t, pairs, radsum, state, touch, force) = (ft, tt, pt, rt, st, ct, ot);
-                (wslots, vn, wn, xn) = (wt, vt, mt, xt);
-            }
-        }
-        let walls = &self.walls;
-        let wall_type = self.wall_type;
-        let gravity = self.gravity;
-        let wall_start = &l.wall_start;
         let dtf = 0.5 * dt;
-        let dtfrotate = dtf / integrate::INERTIA;
-        let (x, radius, mass, typ) = (&p.x, &p.radius, &p.mass, &p.typ);
-        let (x_build, trigger) = (&l.x_build, 0.25 * self.skin * self.skin);
+        let input = BlockInput {
+            view: View {
+                x: &p.x,
+                v: &p.v,
+                omega: &p.omega,
+                radius: &p.radius,
+                mass: &p.mass,
+                typ: &p.typ,
+            },
+            table: &self.table,
+            walls: &self.walls,
+            wall_type: self.wall_type,
+            gravity: self.gravity,
+            dt,
+            dtf,
+            dtfrotate: dtf / integrate::INERTIA,
+            update,
+            integrate,
+            drift,
+            trigger: 0.25 * self.skin * self.skin,
+        };
+        let tasks = l.block_tasks(&mut p.f, &mut p.torque, drift);
         let t_tasks = Instant::now();
         let done: Vec<(bool, f64)> = tasks
             .into_par_iter()
-            .map(|task| {
-                let started = Instant::now();
-                let Task {
-                    lo,
-                    hi,
-                    f,
-                    t,
-                    pairs,
-                    radsum,
-                    state,
-                    touch,
-                    force,
-                    mut cross,
-                    wslots,
-                    w0,
-                    v_next,
-                    omega_next,
-                    x_next,
-                } = task;
-                let mut moved = false;
-                f.fill(ZERO);
-                t.fill(ZERO);
-                // Pairs from earlier blocks: only j is ours; the history is a copy.
-                for c in &mut cross {
-                    let mut was = true;
-                    if let Some(o) = pair_force(
-                        &view,
-                        table,
-                        c.pair,
-                        c.radsum,
-                        &mut c.state,
-                        &mut was,
-                        update,
-                        dt,
-                    ) {
-                        let j = c.pair.1 as usize - lo;
-                        sub_assign(&mut f[j], o.force);
-                        add_assign(&mut t[j], o.torque_j);
-                    }
-                }
-                for ((((&pair, &rs), st), tc), out) in
-                    pairs.iter().zip(radsum).zip(state).zip(touch).zip(force)
-                {
-                    if let Some(o) = pair_force(&view, table, pair, rs, st, tc, update, dt) {
-                        let (i, j) = (pair.0 as usize, pair.1 as usize);
-                        add_assign(&mut f[i - lo], o.force);
-                        add_assign(&mut t[i - lo], o.torque_i);
-                        if j < hi {
-                            sub_assign(&mut f[j - lo], o.force);
-                            add_assign(&mut t[j - lo], o.torque_j);
-                        }
-                        *out = o.force;
-                    }
-                }
-                // The block's particles are complete: walls in wall order, gravity last, then the
-                // half-kick (into `v_next`: other blocks may still read the velocities).
-                for q in 0..hi - lo {
-                    let i = lo + q;
-                    let mut fi = f[q];
-                    let mut ti = t[q];
-                    let ws = &mut wslots
-                        [(wall_start[i] - w0) as usize..(wall_start[i + 1] - w0) as usize];
-                    for slot in ws {
-                        match walls[slot.wall as usize].hit(x[i], radius[i]) {
-                            Some(hit) => {
-                                let c = ContactIn {
-                                    delta: hit.delta,
-                                    r: hit.r,
-                                    radi: radius[i],
-                                    radj: 0.0,
-                                    mi: mass[i],
-                                    mj: 0.0,
-                                    vrel: view.v[i],
-                                    omega_i: view.omega[i],
-                                    omega_j: ZERO,
-                                    itype: typ[i],
-                                    jtype: wall_type,
-                                    is_wall: true,
-                                };
-                                let o = hertz::<true>(table, &c, &mut slot.shear, update, dt);
-                                add_assign(&mut fi, o.force);
-                                add_assign(&mut ti, o.torque_i);
-                                slot.out = Some((hit, o.force));
-                            }
-                            None => {
-                                slot.shear = ZERO;
-                                slot.out = None;
-                            }
-                        }
-                    }
-                    add_assign(&mut fi, scale(gravity, mass[i]));
-                    f[q] = fi;
-                    t[q] = ti;
-                    if integrate {
-                        let dtfm = dtf / mass[i];
-                        let dtirotate = dtfrotate / (radius[i] * radius[i] * mass[i]);
-                        let (mut v, mut w) = (view.v[i], view.omega[i]);
-                        for k in 0..3 {
-                            v[k] += dtfm * fi[k];
-                            w[k] += dtirotate * ti[k];
-                        }
-                        if drift {
-                            // The next step's first half, with the same forces.
-                            let mut xi = x[i];
-                            for k in 0..3 {
-                                v[k] += dtfm * fi[k];
-                                xi[k] += dt * v[k];
-                            }
-                            for k in 0..3 {
-                                w[k] += dtirotate * ti[k];
-                            }
-                            if let Some(b) = x_build.get(i) {
-                                let d = [xi[0] - b[0], xi[1] - b[1], xi[2] - b[2]];
-                                moved |= d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > trigger;
-                            }
-                            x_next[q] = xi;
-                        }
-                        v_next[q] = v;
-                        omega_next[q] = w;
-                    }
-                }
-                (moved, started.elapsed().as_secs_f64())
-            })
+            .map(|task| run_block(&input, task))
             .collect();
         let moved = done.iter().any(|d| d.0);
         for (b, d) in done.iter().enumerate() {
@@ -1130,4 +1167,111 @@ fn carry_over(old: &Lists, a: u32, b: u32) -> Option<(V3, bool)> {
         if a == lo { s } else { [-s[0], -s[1], -s[2]] },
         old.touch[k],
     ))
+}
+
+/// The constants of the new `pairs` (`Ri + Rj`, m; `R*`, `m*`, coefficient index) with the
+/// tangential histories (m) and touch flags carried over from the `old` lists (`order[k]`:
+/// the old index of the new k-th particle).
+fn pair_states(
+    table: &ContactTable,
+    p: &Particles,
+    pairs: &[(u32, u32)],
+    old: &Lists,
+    order: &[u32],
+) -> (Vec<f64>, Vec<PairState>, Vec<bool>) {
+    let np = pairs.len();
+    let mut radsum = vec![0.0; np];
+    let mut state = vec![PairState::default(); np];
+    let mut touch = vec![false; np];
+    radsum
+        .par_chunks_mut(PAIR_CHUNK)
+        .zip(state.par_chunks_mut(PAIR_CHUNK))
+        .zip(touch.par_chunks_mut(PAIR_CHUNK))
+        .zip(pairs.par_chunks(PAIR_CHUNK))
+        .for_each(|(((rs, st), tc), new)| {
+            for (((&(i, j), r), s), t) in new.iter().zip(rs).zip(st).zip(tc) {
+                let (i, j) = (i as usize, j as usize);
+                let c = ContactIn {
+                    delta: ZERO,
+                    r: 0.0,
+                    radi: p.radius[i],
+                    radj: p.radius[j],
+                    mi: p.mass[i],
+                    mj: p.mass[j],
+                    vrel: ZERO,
+                    omega_i: ZERO,
+                    omega_j: ZERO,
+                    itype: p.typ[i],
+                    jtype: p.typ[j],
+                    is_wall: false,
+                };
+                let pc = PairConst::new::<false>(table, &c);
+                *r = pc.radsum;
+                s.reff = pc.reff;
+                s.meff = pc.meff;
+                s.coef = pc.coef;
+                if let Some((shear, was)) = carry_over(old, order[i], order[j]) {
+                    s.shear = shear;
+                    *t = was;
+                }
+            }
+        });
+    (radsum, state, touch)
+}
+
+/// The wall slots of every particle, in wall order, with the tangential histories (m)
+/// carried over from the `old` lists (`skin`, m; `order[k]`: the old index of the new k-th
+/// particle): the CSR starts and the slots.
+fn wall_slots(
+    walls: &[Wall],
+    p: &Particles,
+    skin: f64,
+    old: &Lists,
+    order: &[u32],
+) -> (Vec<u32>, Vec<WallSlot>) {
+    // Walls within reach: the distance to a wall changes by at most the displacement
+    // (every shape's distance is 1-Lipschitz), and a particle moves at most half the skin
+    // before the next build, so `d < r + skin` keeps every wall it can touch.
+    let per: Vec<(Vec<u32>, Vec<WallSlot>)> = (0..p.len())
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .fold(
+            || (Vec::new(), Vec::new()),
+            |(mut counts, mut slots): (Vec<u32>, Vec<WallSlot>), i| {
+                let before = slots.len();
+                let o = order[i] as usize;
+                let prev: &[WallSlot] = if o < old.len() {
+                    &old.walls[old.wall_start[o] as usize..old.wall_start[o + 1] as usize]
+                } else {
+                    &[]
+                };
+                for (w, wall) in walls.iter().enumerate() {
+                    if wall.signed_distance(p.x[i]) < p.radius[i] + skin {
+                        let shear = prev
+                            .iter()
+                            .find(|s| s.wall == w as u32)
+                            .map_or(ZERO, |s| s.shear);
+                        slots.push(WallSlot {
+                            wall: w as u32,
+                            shear,
+                            out: None,
+                        });
+                    }
+                }
+                counts.push((slots.len() - before) as u32);
+                (counts, slots)
+            },
+        )
+        .collect();
+    let mut wall_start = Vec::with_capacity(p.len() + 1);
+    wall_start.push(0u32);
+    let mut wslots = Vec::with_capacity(per.iter().map(|c| c.1.len()).sum());
+    for (counts, slots) in per {
+        for c in counts {
+            let last = *wall_start.last().unwrap_or(&0);
+            wall_start.push(last + c);
+        }
+        wslots.extend(slots);
+    }
+    (wall_start, wslots)
 }

@@ -85,7 +85,8 @@ fn numbers(t: &[&str], what: &str, path: &Path) -> Result<Vec<f64>, DemError> {
 
 /// Reads GEN. `rolling_friction` (dimensionless) applies to every type pair when given.
 pub fn load(gen_dir: &Path, rolling_friction: Option<f64>) -> Result<Furnace, DemError> {
-    let case = rca_furnace::load_case(&gen_dir.join("case.toml")).map_err(DemError::Input)?;
+    let case = rca_furnace::load_case(&gen_dir.join("case.toml"))
+        .map_err(|e| DemError::Input(e.to_string()))?;
     if !(case.dt.is_finite() && case.dt > 0.0) {
         return Err(DemError::Input(format!(
             "{}: dt must be positive, got {}",
@@ -97,7 +98,62 @@ pub fn load(gen_dir: &Path, rolling_friction: Option<f64>) -> Result<Furnace, De
     let scene = rca_scene::Scene::load(&scene_path)
         .map_err(|e| DemError::Input(format!("{}: {e}", scene_path.display())))?;
 
-    // Materials as LIGGGHTS reads them.
+    let (table, wall_type) = contact_table(gen_dir, &case, rolling_friction)?;
+    let walls = scene_walls(&scene, gen_dir)?;
+    let templates = feed_templates(&case);
+    let rmax = templates.iter().map(|t| t.radius).fold(0.0, f64::max);
+
+    let law = ConsumptionLaw {
+        theta_rxn: case.theta_rxn,
+        theta_melt: case.theta_melt,
+        pc_max: case.pc_max,
+        pm_max: case.pm_max,
+    };
+    law.validate()
+        .map_err(|e| DemError::Input(format!("consumption law: {e}")))?;
+    let re = case.model(case.electrode_radius);
+    let tip = (
+        [
+            case.model(case.pitch_radius),
+            0.0,
+            case.model(case.tip_height) + re,
+        ],
+        re,
+    );
+    let types = |want: bool| {
+        case.materials
+            .iter()
+            .filter(|m| m.reductant == Some(want))
+            .map(|m| m.atom_type)
+            .collect::<Vec<_>>()
+    };
+    let (box_lo, box_hi) = simulation_box(&case, rmax);
+    Ok(Furnace {
+        reductant_types: types(true),
+        ore_types: types(false),
+        dt: case.dt,
+        case,
+        scene_path,
+        walls,
+        table,
+        wall_type,
+        templates,
+        law,
+        tip,
+        box_lo,
+        box_hi,
+        rmax,
+    })
+}
+
+/// The contact coefficients per type pair as LIGGGHTS reads them (the `fix property/global`
+/// lines of GEN's `materials.liggghts`; `rolling_friction` dimensionless, for every pair), and
+/// the atom type of the walls (the last type, after the case's materials).
+fn contact_table(
+    gen_dir: &Path,
+    case: &FurnaceCase,
+    rolling_friction: Option<f64>,
+) -> Result<(ContactTable, u32), DemError> {
     let mpath = gen_dir.join("materials.liggghts");
     let text = std::fs::read_to_string(&mpath).map_err(DemError::io(&mpath))?;
     let get = |name: &str| {
@@ -143,8 +199,12 @@ pub fn load(gen_dir: &Path, rolling_friction: Option<f64>) -> Result<Furnace, De
             case.materials.len()
         )));
     }
+    Ok((table, wall_type))
+}
 
-    // Walls, in mesh-index order (surfaces without one last, by name).
+/// The walls of the scene in mesh-index order (surfaces without one last, by name): the
+/// analytic shape where the scene gives one, else the STL file of GEN's `meshes/`.
+fn scene_walls(scene: &rca_scene::Scene, gen_dir: &Path) -> Result<Vec<Wall>, DemError> {
     let mut surfaces: Vec<&rca_scene::Surface> = scene.surfaces.values().collect();
     surfaces.sort_by_key(|s| (s.mesh.unwrap_or(u32::MAX), s.name.clone()));
     let mut walls = Vec::new();
@@ -162,7 +222,7 @@ pub fn load(gen_dir: &Path, rolling_friction: Option<f64>) -> Result<Furnace, De
                             s.name
                         ))
                     })?;
-                Shape::Mesh(read_stl(&gen_dir.join("meshes").join(file)).map_err(DemError::Input)?)
+                Shape::Mesh(read_stl(&gen_dir.join("meshes").join(file))?)
             }
             (None, None) => continue,
         };
@@ -172,8 +232,12 @@ pub fn load(gen_dir: &Path, rolling_friction: Option<f64>) -> Result<Furnace, De
             shape,
         });
     }
+    Ok(walls)
+}
 
-    // Feed templates: each material in its size classes of equal mass (as materials.liggghts).
+/// The feed templates: each material in its size classes of equal mass (as
+/// `materials.liggghts`), with their number probabilities.
+fn feed_templates(case: &FurnaceCase) -> Vec<Template> {
     let mut templates = Vec::new();
     for (k, m) in case.materials.iter().enumerate() {
         let classes = rca_furnace::size_classes(m.diameter);
@@ -194,32 +258,12 @@ pub fn load(gen_dir: &Path, rolling_friction: Option<f64>) -> Result<Furnace, De
     for t in &mut templates {
         t.number_prob = t.mass_fraction / t.mass / z;
     }
-    let rmax = templates.iter().map(|t| t.radius).fold(0.0, f64::max);
+    templates
+}
 
-    let law = ConsumptionLaw {
-        theta_rxn: case.theta_rxn,
-        theta_melt: case.theta_melt,
-        pc_max: case.pc_max,
-        pm_max: case.pm_max,
-    };
-    law.validate()
-        .map_err(|e| DemError::Input(format!("consumption law: {e}")))?;
-    let re = case.model(case.electrode_radius);
-    let tip = (
-        [
-            case.model(case.pitch_radius),
-            0.0,
-            case.model(case.tip_height) + re,
-        ],
-        re,
-    );
-    let types = |want: bool| {
-        case.materials
-            .iter()
-            .filter(|m| m.reductant == Some(want))
-            .map(|m| m.atom_type)
-            .collect::<Vec<_>>()
-    };
+/// The simulation box (LIGGGHTS `g_xlo … g_zhi`), m: the furnace sector with two largest
+/// diameters (`rmax`: largest radius, m) of margin on every side.
+fn simulation_box(case: &FurnaceCase, rmax: f64) -> (V3, V3) {
     let dmax = 2.0 * rmax;
     let rf = case.model(case.furnace_radius);
     let box_lo = [-2.0 * dmax; 3];
@@ -228,20 +272,5 @@ pub fn load(gen_dir: &Path, rolling_friction: Option<f64>) -> Result<Furnace, De
         rf * (std::f64::consts::PI / 3.0).sin() + 2.0 * dmax,
         case.top() + 2.0 * dmax,
     ];
-    Ok(Furnace {
-        reductant_types: types(true),
-        ore_types: types(false),
-        dt: case.dt,
-        case,
-        scene_path,
-        walls,
-        table,
-        wall_type,
-        templates,
-        law,
-        tip,
-        box_lo,
-        box_hi,
-        rmax,
-    })
+    (box_lo, box_hi)
 }

@@ -141,136 +141,64 @@ fn steps_of(what: &str, t: f64, dt: f64) -> Result<u64, DemError> {
     Ok((t / dt).round() as u64)
 }
 
+/// The thermo log (`log.furnace`, LIGGGHTS' columns) and the CSV log (`dem_log.csv`) of a
+/// run: their text so far and their files.
 struct Log {
     thermo: String,
     csv: String,
+    thermo_path: PathBuf,
+    csv_path: PathBuf,
 }
 
-fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
-    let fur: Furnace = load(&cfg.gen_dir, cfg.rolling_friction)?;
-    let dt = fur.dt;
-    let n_run = steps_of("--time", cfg.time, dt)?;
-    let dump_every = steps_of("--dump-every", cfg.dump_every, dt)?.max(1);
-    let feed_every = steps_of("feed_dt", cfg.feed_dt, dt)?.max(1);
-    let n_prefill = steps_of("prefill", cfg.prefill, dt)?.min(n_run);
-    let prefill_every = steps_of("prefill_dt", cfg.prefill_dt, dt)?.max(1);
-    let n_start = steps_of("consume_start", cfg.consume_start, dt)?.max(n_prefill);
-    if cfg.consume_every == 0 {
-        return Err(DemError::Option("consume_every must be at least 1".into()));
+/// The thermo header before consumption starts (in.furnace's 7 columns).
+const THERMO_HEAD_FEED: &str = "    Step           Time    Atoms         KinEng         c_zmax       feed1[1]       feed2[1] \n";
+/// The thermo header while consuming (the 7 columns and the 4 of consumption).
+const THERMO_HEAD_CONSUME: &str = "    Step           Time    Atoms         KinEng         c_zmax       feed1[1]       feed2[1]     consume[1]     consume[2]     consume[3]     consume[4] \n";
+
+impl Log {
+    /// The logs of a run into `cfg.out` with their first lines: the CSV's column names (fed
+    /// and consumed mass per material) and the description of the run (`dt`: time step, s).
+    fn new(cfg: &DemConfig, case: &rca_furnace::FurnaceCase, dt: f64) -> Log {
+        let mut log = Log {
+            thermo: String::new(),
+            csv: String::new(),
+            thermo_path: cfg.out.join("log.furnace"),
+            csv_path: cfg.out.join("dem_log.csv"),
+        };
+        let _ = writeln!(
+            log.csv,
+            "step,time_s,particles,kinetic_energy_J,{},{},lost",
+            case.materials
+                .iter()
+                .map(|m| format!("fed_mass_{}_kg", m.name))
+                .collect::<Vec<_>>()
+                .join(","),
+            case.materials
+                .iter()
+                .map(|m| format!("consumed_mass_{}_kg", m.name))
+                .collect::<Vec<_>>()
+                .join(",")
+        );
+        let _ = writeln!(
+            log.thermo,
+            "rca dem (Rust DEM reference mode): {} at scale 1/{}, dt {} s, seed {}, threads {}\n\
+             thermo columns as in.furnace: step time atoms ke zmax fed1 fed2 [eaten_c eaten_m mass_c mass_m]",
+            case.name,
+            case.scale,
+            dt,
+            cfg.seed,
+            rayon::current_num_threads()
+        );
+        log
     }
-    if !(cfg.feed_fraction > 0.0 && cfg.feed_fraction < 0.74) {
-        return Err(DemError::Option(format!(
-            "feed fraction {} not in (0, 0.74)",
-            cfg.feed_fraction
-        )));
-    }
-    std::fs::create_dir_all(&cfg.out).map_err(DemError::io(&cfg.out))?;
-    let scene_copy = cfg.out.join("scene.toml");
-    std::fs::copy(&fur.scene_path, &scene_copy).map_err(DemError::io(&scene_copy))?;
 
-    let case = &fur.case;
-    let rmax = fur.rmax;
-    let mut e = Engine::new(
-        fur.table.clone(),
-        fur.walls.clone(),
-        fur.wall_type,
-        [0.0, 0.0, -rca_furnace::GRAVITY_M_S2],
-        dt,
-        rca_furnace::SKIN_PER_RMAX * rmax,
-    );
-
-    // Regions of the deck.
-    let clear = 2.0 * rmax;
-    let burden = case.model(case.burden_height);
-    let rf = case.model(case.furnace_radius);
-    let re = case.model(case.electrode_radius);
-    let port_r = case.model(case.feed_port_radius);
-    let feed_lo = burden - cfg.feed_h * 2.0 * rmax;
-    let ports: Vec<Region> = case
-        .feed_ports()
-        .iter()
-        .map(|p| Region::Cylinder {
-            axis: *p,
-            radius: port_r,
-            zlo: feed_lo,
-            zhi: burden,
-        })
-        .collect();
-    let a60 = std::f64::consts::PI / 3.0;
-    let ymax = rf * a60.sin();
-    let pf_lo = rca_furnace::PREFILL_FLOOR_PER_BURDEN * burden;
-    let prefill = Region::Sector {
-        rv: rf - clear,
-        y_min: clear,
-        n60: [a60.sin(), -a60.cos()],
-        el_axis: [fur.tip.0[0], fur.tip.0[1]],
-        el_cz: fur.tip.0[2],
-        el_r: re + clear,
-        z: [pf_lo.max(clear), burden],
-        bbox: [[0.0, 0.0, pf_lo], [rf, ymax, burden]],
-    };
-    let n_fill = rca_furnace::fill_count(case, 0.5, 0.58) as u64;
-    let n_batches = if n_prefill > 0 {
-        n_prefill.div_ceil(prefill_every)
-    } else {
-        0
-    };
-
-    let consumer = Consumer {
-        law: fur.law,
-        tips: vec![fur.tip],
-        reductant: fur.reductant_types.clone(),
-        ore: fur.ore_types.clone(),
-        every: cfg.consume_every,
-        seed: cfg.seed,
-    };
-    let nmat = case.materials.len();
-    let mat_of_type = |t: u32| case.materials.iter().position(|m| m.atom_type == t);
-
-    let mut sum = Summary {
-        fed: vec![0; ports.len()],
-        fed_mass: vec![0.0; nmat],
-        consumed_mass_by_material: vec![0.0; nmat],
-        ..Summary::default()
-    };
-    let mut next_id: u32 = 1;
-    let mut batches_done = 0u64;
-    let mut log = Log {
-        thermo: String::new(),
-        csv: String::new(),
-    };
-    let _ = writeln!(
-        log.csv,
-        "step,time_s,particles,kinetic_energy_J,{},{},lost",
-        case.materials
-            .iter()
-            .map(|m| format!("fed_mass_{}_kg", m.name))
-            .collect::<Vec<_>>()
-            .join(","),
-        case.materials
-            .iter()
-            .map(|m| format!("consumed_mass_{}_kg", m.name))
-            .collect::<Vec<_>>()
-            .join(",")
-    );
-    let _ = writeln!(
-        log.thermo,
-        "rca dem (Rust DEM reference mode): {} at scale 1/{}, dt {} s, seed {}, threads {}\n\
-         thermo columns as in.furnace: step time atoms ke zmax fed1 fed2 [eaten_c eaten_m mass_c mass_m]",
-        case.name,
-        case.scale,
-        dt,
-        cfg.seed,
-        rayon::current_num_threads()
-    );
-    let log_path = cfg.out.join("log.furnace");
-    let csv_path = cfg.out.join("dem_log.csv");
-
-    let thermo = |e: &Engine, s: &Summary, consuming: bool, log: &mut Log| {
+    /// Appends the thermo row and the CSV row of `e`'s current step (`consuming`: with the
+    /// consumption columns; `dt`: time step, s).
+    fn row(&mut self, e: &Engine, s: &Summary, consuming: bool, dt: f64) {
         let zmax = e.p.x.iter().map(|x| x[2]).fold(-1e20, f64::max);
         let t = e.step as f64 * dt;
         let _ = write!(
-            log.thermo,
+            self.thermo,
             "{:>8} {:>14} {:>8} {:>14} {:>14}",
             e.step,
             fmt_g(t, 8),
@@ -279,11 +207,11 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
             fmt_g(zmax, 8)
         );
         for f in &s.fed {
-            let _ = write!(log.thermo, " {f:>14}");
+            let _ = write!(self.thermo, " {f:>14}");
         }
         if consuming {
             let _ = write!(
-                log.thermo,
+                self.thermo,
                 " {:>14} {:>14} {:>14} {:>14}",
                 s.consumed[0],
                 s.consumed[1],
@@ -291,9 +219,9 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
                 fmt_g(s.consumed_mass[1], 8)
             );
         }
-        log.thermo.push_str(" \n");
+        self.thermo.push_str(" \n");
         let _ = writeln!(
-            log.csv,
+            self.csv,
             "{},{},{},{},{},{},{}",
             e.step,
             t,
@@ -311,155 +239,408 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
                 .join(","),
             s.lost
         );
-    };
-    let flush = |log: &Log| -> Result<(), DemError> {
-        std::fs::write(&log_path, &log.thermo).map_err(DemError::io(&log_path))?;
-        std::fs::write(&csv_path, &log.csv).map_err(DemError::io(&csv_path))
-    };
-    let head7 = "    Step           Time    Atoms         KinEng         c_zmax       feed1[1]       feed2[1] \n";
-    let head11 = "    Step           Time    Atoms         KinEng         c_zmax       feed1[1]       feed2[1]     consume[1]     consume[2]     consume[3]     consume[4] \n";
-
-    // Step 0: set-up forces, first thermo row and dump (LIGGGHTS writes both at setup).
-    e.setup();
-    log.thermo
-        .push_str(if n_start == 0 { head11 } else { head7 });
-    thermo(&e, &sum, n_start == 0, &mut log);
-    if !cfg.no_dumps {
-        write_frame(&cfg.out, &e, fur.box_lo, fur.box_hi)?;
-        sum.frames += 1;
     }
-    let t0 = Instant::now();
-    let mut particle_steps = 0u64;
-    let (lo, hi) = (fur.box_lo, fur.box_hi);
-    for _ in 0..n_run {
-        e.begin_step();
-        let step = e.step;
+
+    /// Writes both logs as they are so far.
+    fn flush(&self) -> Result<(), DemError> {
+        std::fs::write(&self.thermo_path, &self.thermo).map_err(DemError::io(&self.thermo_path))?;
+        std::fs::write(&self.csv_path, &self.csv).map_err(DemError::io(&self.csv_path))
+    }
+}
+
+/// The schedule of a run in steps.
+#[derive(Clone, Copy, Debug)]
+struct Schedule {
+    /// Steps to run.
+    n_run: u64,
+    /// Steps between dumps and thermo rows.
+    dump_every: u64,
+    /// Steps between feed-port refills.
+    feed_every: u64,
+    /// Steps of the prefill (at most the run).
+    n_prefill: u64,
+    /// Steps between prefill batches.
+    prefill_every: u64,
+    /// The step after which consumption runs (never before the prefill ends).
+    n_start: u64,
+}
+
+impl Schedule {
+    /// The steps of `cfg`'s times at time step `dt` (s); also checks the options that are not
+    /// times (consumption interval, feed fraction).
+    fn new(cfg: &DemConfig, dt: f64) -> Result<Schedule, DemError> {
+        let n_run = steps_of("--time", cfg.time, dt)?;
+        let dump_every = steps_of("--dump-every", cfg.dump_every, dt)?.max(1);
+        let feed_every = steps_of("feed_dt", cfg.feed_dt, dt)?.max(1);
+        let n_prefill = steps_of("prefill", cfg.prefill, dt)?.min(n_run);
+        let prefill_every = steps_of("prefill_dt", cfg.prefill_dt, dt)?.max(1);
+        let n_start = steps_of("consume_start", cfg.consume_start, dt)?.max(n_prefill);
+        if cfg.consume_every == 0 {
+            return Err(DemError::Option("consume_every must be at least 1".into()));
+        }
+        if !(cfg.feed_fraction > 0.0 && cfg.feed_fraction < 0.74) {
+            return Err(DemError::Option(format!(
+                "feed fraction {} not in (0, 0.74)",
+                cfg.feed_fraction
+            )));
+        }
+        Ok(Schedule {
+            n_run,
+            dump_every,
+            feed_every,
+            n_prefill,
+            prefill_every,
+            n_start,
+        })
+    }
+}
+
+/// The deck's feed-port regions: per port a cylinder of the port's radius from `cfg.feed_h`
+/// largest diameters below the burden surface up to it (m).
+fn feed_ports(cfg: &DemConfig, fur: &Furnace) -> Vec<Region> {
+    let case = &fur.case;
+    let rmax = fur.rmax;
+    let burden = case.model(case.burden_height);
+    let port_r = case.model(case.feed_port_radius);
+    let feed_lo = burden - cfg.feed_h * 2.0 * rmax;
+    case.feed_ports()
+        .iter()
+        .map(|p| Region::Cylinder {
+            axis: *p,
+            radius: port_r,
+            zlo: feed_lo,
+            zhi: burden,
+        })
+        .collect()
+}
+
+/// The deck's prefill region: the 60° sector from the prefill floor up to the burden
+/// surface, a largest diameter clear of the vessel, its symmetry plane and the electrode (m).
+fn prefill_region(fur: &Furnace) -> Region {
+    let case = &fur.case;
+    let rmax = fur.rmax;
+    let clear = 2.0 * rmax;
+    let burden = case.model(case.burden_height);
+    let rf = case.model(case.furnace_radius);
+    let re = case.model(case.electrode_radius);
+    let a60 = std::f64::consts::PI / 3.0;
+    let ymax = rf * a60.sin();
+    let pf_lo = rca_furnace::PREFILL_FLOOR_PER_BURDEN * burden;
+    Region::Sector {
+        rv: rf - clear,
+        y_min: clear,
+        n60: [a60.sin(), -a60.cos()],
+        el_axis: [fur.tip.0[0], fur.tip.0[1]],
+        el_cz: fur.tip.0[2],
+        el_r: re + clear,
+        z: [pf_lo.max(clear), burden],
+        bbox: [[0.0, 0.0, pf_lo], [rf, ymax, burden]],
+    }
+}
+
+/// A run in progress: the engine and what the steps of the schedule read and change.
+struct Run<'a> {
+    cfg: &'a DemConfig,
+    fur: &'a Furnace,
+    sched: Schedule,
+    e: Engine,
+    /// Feed-port regions (m).
+    ports: Vec<Region>,
+    /// Prefill region (m).
+    prefill: Region,
+    /// Particles the whole prefill inserts.
+    n_fill: u64,
+    /// Prefill batches in all, and done so far.
+    n_batches: u64,
+    batches_done: u64,
+    consumer: Consumer,
+    /// Id of the next inserted particle.
+    next_id: u32,
+    sum: Summary,
+    log: Log,
+    /// Σ particles over the steps done.
+    particle_steps: u64,
+}
+
+impl<'a> Run<'a> {
+    /// The run of `fur` with options `cfg` and schedule `sched`, before step 0.
+    fn new(cfg: &'a DemConfig, fur: &'a Furnace, sched: Schedule) -> Run<'a> {
+        let dt = fur.dt;
+        let case = &fur.case;
+        let rmax = fur.rmax;
+        let e = Engine::new(
+            fur.table.clone(),
+            fur.walls.clone(),
+            fur.wall_type,
+            [0.0, 0.0, -rca_furnace::GRAVITY_M_S2],
+            dt,
+            rca_furnace::SKIN_PER_RMAX * rmax,
+        );
+        let ports = feed_ports(cfg, fur);
+        let n_fill = rca_furnace::fill_count(case, 0.5, 0.58) as u64;
+        let n_batches = if sched.n_prefill > 0 {
+            sched.n_prefill.div_ceil(sched.prefill_every)
+        } else {
+            0
+        };
+        let consumer = Consumer {
+            law: fur.law,
+            tips: vec![fur.tip],
+            reductant: fur.reductant_types.clone(),
+            ore: fur.ore_types.clone(),
+            every: cfg.consume_every,
+            seed: cfg.seed,
+        };
+        let nmat = case.materials.len();
+        let sum = Summary {
+            fed: vec![0; ports.len()],
+            fed_mass: vec![0.0; nmat],
+            consumed_mass_by_material: vec![0.0; nmat],
+            ..Summary::default()
+        };
+        Run {
+            cfg,
+            fur,
+            sched,
+            e,
+            ports,
+            prefill: prefill_region(fur),
+            n_fill,
+            n_batches,
+            batches_done: 0,
+            consumer,
+            next_id: 1,
+            sum,
+            log: Log::new(cfg, case, dt),
+            particle_steps: 0,
+        }
+    }
+
+    /// Step 0: set-up forces, first thermo row and dump (LIGGGHTS writes both at setup).
+    fn start(&mut self) -> Result<(), DemError> {
+        let n_start = self.sched.n_start;
+        self.e.setup();
+        self.log.thermo.push_str(if n_start == 0 {
+            THERMO_HEAD_CONSUME
+        } else {
+            THERMO_HEAD_FEED
+        });
+        self.log.row(&self.e, &self.sum, n_start == 0, self.fur.dt);
+        if !self.cfg.no_dumps {
+            write_frame(&self.cfg.out, &self.e, self.fur.box_lo, self.fur.box_hi)?;
+            self.sum.frames += 1;
+        }
+        Ok(())
+    }
+
+    /// One step: the first half of the integration, the deck's `pre_exchange` (prefill,
+    /// feed, consumption, lost particles), forces and the second half, then the thermo rows
+    /// and dump due. Returns the step's number.
+    fn step(&mut self) -> Result<u64, DemError> {
+        let s = self.sched;
+        let consume_every = self.cfg.consume_every;
+        self.e.begin_step();
+        let step = self.e.step;
         // pre_exchange: prefill, feed, consumption, lost particles.
-        if step < n_prefill.max(1)
-            && batches_done < n_batches
-            && (step - 1).is_multiple_of(prefill_every)
+        if step < s.n_prefill.max(1)
+            && self.batches_done < self.n_batches
+            && (step - 1).is_multiple_of(s.prefill_every)
         {
-            // Cumulative targets with the same rounding on both sides, so the batches add up
-            // to exactly n_fill (as LIGGGHTS' insert/rate/region does).
-            let done = (n_fill * batches_done).div_ceil(n_batches.max(1));
-            let target = (n_fill * (batches_done + 1)).div_ceil(n_batches.max(1));
-            let want = target.saturating_sub(done) as usize;
-            let mut rng = Seq::new(cfg.seed, Stream::Prefill, step);
-            let got = insert(
-                &mut e,
-                &prefill,
-                want,
-                &fur.templates,
-                [0.0, 0.0, -0.5],
-                &mut next_id,
-                &mut rng,
-            );
-            for k in &got {
-                sum.fed_mass[fur.templates[*k].material] += fur.templates[*k].mass;
-            }
-            sum.prefilled += got.len() as u64;
-            batches_done += 1;
+            self.prefill_batch(step);
         }
-        if (step - 1).is_multiple_of(feed_every) {
-            for (k, port) in ports.iter().enumerate() {
-                let mut rng = Seq::new(cfg.seed, Stream::Feed, step * 16 + k as u64);
-                let n = pack_count(&e, port, cfg.feed_fraction, &fur.templates, rng.next_f64());
-                let got = insert(
-                    &mut e,
-                    port,
-                    n,
-                    &fur.templates,
-                    [0.0; 3],
-                    &mut next_id,
-                    &mut rng,
-                );
-                for t in &got {
-                    sum.fed_mass[fur.templates[*t].material] += fur.templates[*t].mass;
-                }
-                sum.fed[k] += got.len() as u64;
-            }
+        if (step - 1).is_multiple_of(s.feed_every) {
+            self.feed(step);
         }
-        if step > n_start && step.is_multiple_of(cfg.consume_every) {
-            let kill = consumer.pass(step, &e.p, dt);
-            for i in (0..kill.len()).filter(|&i| kill[i]) {
-                let t = e.p.typ[i];
-                let k = usize::from(!fur.reductant_types.contains(&t));
-                sum.consumed[k] += 1;
-                sum.consumed_mass[k] += e.p.mass[i];
-                if let Some(m) = mat_of_type(t) {
-                    sum.consumed_mass_by_material[m] += e.p.mass[i];
-                }
-            }
-            e.remove(&kill);
+        if step > s.n_start && step.is_multiple_of(consume_every) {
+            self.consume(step);
         }
-        if step.is_multiple_of(cfg.consume_every) {
-            // LIGGGHTS loses atoms that leave a fixed box; also drop any that crossed a wall.
-            let lost: Vec<bool> = (0..e.p.len())
-                .map(|i| {
-                    let x: V3 = e.p.x[i];
-                    !(0..3).all(|k| x[k] >= lo[k] && x[k] <= hi[k])
-                        || e.walls.iter().any(|w| {
-                            matches!(w.shape, crate::walls::Shape::Analytic(_))
-                                && w.signed_distance(x) <= 0.0
-                        })
-                })
-                .collect();
-            sum.lost += lost.iter().filter(|&&l| l).count() as u64;
-            e.remove(&lost);
+        if step.is_multiple_of(consume_every) {
+            self.drop_lost();
         }
         // The end state of a step is looked at only for thermo rows and dumps; otherwise the
         // next step's first half is done in the same pass.
-        let observed = step.is_multiple_of(dump_every)
-            || step == n_run
-            || step == n_prefill
-            || step == n_start;
+        let observed = step.is_multiple_of(s.dump_every)
+            || step == s.n_run
+            || step == s.n_prefill
+            || step == s.n_start;
         if observed {
-            e.end_step();
+            self.e.end_step();
         } else {
-            e.end_step_and_drift();
+            self.e.end_step_and_drift();
         }
-        particle_steps += e.p.len() as u64;
-        if step == n_start && n_start > 0 {
+        self.particle_steps += self.e.p.len() as u64;
+        self.record(step)?;
+        Ok(step)
+    }
+
+    /// Inserts the next prefill batch at `step` into the prefill region (moving down at
+    /// 0.5 m/s).
+    fn prefill_batch(&mut self, step: u64) {
+        let fur = self.fur;
+        // Cumulative targets with the same rounding on both sides, so the batches add up
+        // to exactly n_fill (as LIGGGHTS' insert/rate/region does).
+        let done = (self.n_fill * self.batches_done).div_ceil(self.n_batches.max(1));
+        let target = (self.n_fill * (self.batches_done + 1)).div_ceil(self.n_batches.max(1));
+        let want = target.saturating_sub(done) as usize;
+        let mut rng = Seq::new(self.cfg.seed, Stream::Prefill, step);
+        let got = insert(
+            &mut self.e,
+            &self.prefill,
+            want,
+            &fur.templates,
+            [0.0, 0.0, -0.5],
+            &mut self.next_id,
+            &mut rng,
+        );
+        for k in &got {
+            self.sum.fed_mass[fur.templates[*k].material] += fur.templates[*k].mass;
+        }
+        self.sum.prefilled += got.len() as u64;
+        self.batches_done += 1;
+    }
+
+    /// The feed-port refill of `step`: tops every port up to the feed fraction (at rest).
+    fn feed(&mut self, step: u64) {
+        let (cfg, fur) = (self.cfg, self.fur);
+        for (k, port) in self.ports.iter().enumerate() {
+            let mut rng = Seq::new(cfg.seed, Stream::Feed, step * 16 + k as u64);
+            let n = pack_count(
+                &self.e,
+                port,
+                cfg.feed_fraction,
+                &fur.templates,
+                rng.next_f64(),
+            );
+            let got = insert(
+                &mut self.e,
+                port,
+                n,
+                &fur.templates,
+                [0.0; 3],
+                &mut self.next_id,
+                &mut rng,
+            );
+            for t in &got {
+                self.sum.fed_mass[fur.templates[*t].material] += fur.templates[*t].mass;
+            }
+            self.sum.fed[k] += got.len() as u64;
+        }
+    }
+
+    /// The consumption pass of `step`: removes the particles the rate law picks and counts
+    /// them (number and mass, kg, per kind; mass per material).
+    fn consume(&mut self, step: u64) {
+        let fur = self.fur;
+        let case = &fur.case;
+        let mat_of_type = |t: u32| case.materials.iter().position(|m| m.atom_type == t);
+        let e = &mut self.e;
+        let sum = &mut self.sum;
+        let kill = self.consumer.pass(step, &e.p, fur.dt);
+        for i in (0..kill.len()).filter(|&i| kill[i]) {
+            let t = e.p.typ[i];
+            let k = usize::from(!fur.reductant_types.contains(&t));
+            sum.consumed[k] += 1;
+            sum.consumed_mass[k] += e.p.mass[i];
+            if let Some(m) = mat_of_type(t) {
+                sum.consumed_mass_by_material[m] += e.p.mass[i];
+            }
+        }
+        e.remove(&kill);
+    }
+
+    /// Removes the particles outside the box or behind an analytic wall, counted as lost.
+    fn drop_lost(&mut self) {
+        let (lo, hi) = (self.fur.box_lo, self.fur.box_hi);
+        let e = &mut self.e;
+        // LIGGGHTS loses atoms that leave a fixed box; also drop any that crossed a wall.
+        let lost: Vec<bool> = (0..e.p.len())
+            .map(|i| {
+                let x: V3 = e.p.x[i];
+                !(0..3).all(|k| x[k] >= lo[k] && x[k] <= hi[k])
+                    || e.walls.iter().any(|w| {
+                        matches!(w.shape, crate::walls::Shape::Analytic(_))
+                            && w.signed_distance(x) <= 0.0
+                    })
+            })
+            .collect();
+        self.sum.lost += lost.iter().filter(|&&l| l).count() as u64;
+        e.remove(&lost);
+    }
+
+    /// The thermo rows of `step` when due, and its dump when due (which also flushes the
+    /// logs).
+    fn record(&mut self, step: u64) -> Result<(), DemError> {
+        let s = self.sched;
+        let dt = self.fur.dt;
+        if step == s.n_start && s.n_start > 0 {
             // The deck's second `run`: the last row of the first, a new thermo header, the
             // first row of the consuming phase.
-            thermo(&e, &sum, false, &mut log);
-            log.thermo.push_str(head11);
-            thermo(&e, &sum, true, &mut log);
-        } else if step.is_multiple_of(dump_every) || step == n_run || step == n_prefill {
-            thermo(&e, &sum, step >= n_start, &mut log);
+            self.log.row(&self.e, &self.sum, false, dt);
+            self.log.thermo.push_str(THERMO_HEAD_CONSUME);
+            self.log.row(&self.e, &self.sum, true, dt);
+        } else if step.is_multiple_of(s.dump_every) || step == s.n_run || step == s.n_prefill {
+            self.log.row(&self.e, &self.sum, step >= s.n_start, dt);
         }
-        if step.is_multiple_of(dump_every) && !cfg.no_dumps {
-            write_frame(&cfg.out, &e, lo, hi)?;
-            sum.frames += 1;
-            flush(&log)?;
+        if step.is_multiple_of(s.dump_every) && !self.cfg.no_dumps {
+            write_frame(&self.cfg.out, &self.e, self.fur.box_lo, self.fur.box_hi)?;
+            self.sum.frames += 1;
+            self.log.flush()?;
         }
-        if step.is_multiple_of(500) || step == n_run {
-            progress(step, n_run, e.p.len());
+        Ok(())
+    }
+
+    /// The end of the run: flushes the logs, appends the loop-time line to `log.furnace`
+    /// and gives the summary (`wall`: wall-clock time of the stepping loop, s).
+    fn finish(self, wall: f64) -> Result<Summary, DemError> {
+        self.log.flush()?;
+        let log_path = &self.log.thermo_path;
+        let e = &self.e;
+        let (n_run, particle_steps) = (self.sched.n_run, self.particle_steps);
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(log_path)
+            .map_err(DemError::io(log_path))?;
+        let _ = writeln!(
+            f,
+            "Loop time of {wall} on {} threads for {n_run} steps with {} atoms ({:.3e} particle-steps/s, {} neighbour builds; {:.3} s neighbour builds, {:.3} s forces and kicks, {:.3} s drifts, {:.3} s feed, consumption and output)",
+            rayon::current_num_threads(),
+            e.p.len(),
+            particle_steps as f64 / wall.max(1e-9),
+            e.n_builds,
+            e.times.rebuild_s,
+            e.times.forces_s,
+            e.times.drift_s,
+            wall - e.times.rebuild_s - e.times.forces_s - e.times.drift_s
+        );
+        let mut sum = self.sum;
+        sum.steps = n_run;
+        sum.particles = e.p.len();
+        sum.neighbour_builds = e.n_builds;
+        sum.times = e.times;
+        sum.wall_s = wall;
+        sum.particle_steps_per_s = particle_steps as f64 / wall.max(1e-9);
+        Ok(sum)
+    }
+}
+
+/// The run on the current thread pool: loads GEN, checks the options, copies the scene into
+/// the output, then steps through the schedule.
+fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
+    let fur: Furnace = load(&cfg.gen_dir, cfg.rolling_friction)?;
+    let sched = Schedule::new(cfg, fur.dt)?;
+    std::fs::create_dir_all(&cfg.out).map_err(DemError::io(&cfg.out))?;
+    let scene_copy = cfg.out.join("scene.toml");
+    std::fs::copy(&fur.scene_path, &scene_copy).map_err(DemError::io(&scene_copy))?;
+
+    let mut run = Run::new(cfg, &fur, sched);
+    run.start()?;
+    let t0 = Instant::now();
+    for _ in 0..sched.n_run {
+        let step = run.step()?;
+        if step.is_multiple_of(500) || step == sched.n_run {
+            progress(step, sched.n_run, run.e.p.len());
         }
     }
     let wall = t0.elapsed().as_secs_f64();
-    flush(&log)?;
-    let mut f = std::fs::OpenOptions::new()
-        .append(true)
-        .open(&log_path)
-        .map_err(DemError::io(&log_path))?;
-    let _ = writeln!(
-        f,
-        "Loop time of {wall} on {} threads for {n_run} steps with {} atoms ({:.3e} particle-steps/s, {} neighbour builds; {:.3} s neighbour builds, {:.3} s forces and kicks, {:.3} s drifts, {:.3} s feed, consumption and output)",
-        rayon::current_num_threads(),
-        e.p.len(),
-        particle_steps as f64 / wall.max(1e-9),
-        e.n_builds,
-        e.times.rebuild_s,
-        e.times.forces_s,
-        e.times.drift_s,
-        wall - e.times.rebuild_s - e.times.forces_s - e.times.drift_s
-    );
-    sum.steps = n_run;
-    sum.particles = e.p.len();
-    sum.neighbour_builds = e.n_builds;
-    sum.times = e.times;
-    sum.wall_s = wall;
-    sum.particle_steps_per_s = particle_steps as f64 / wall.max(1e-9);
-    Ok(sum)
+    run.finish(wall)
 }

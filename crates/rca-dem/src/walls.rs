@@ -7,6 +7,7 @@ use std::path::Path;
 
 use rca_scene::Geometry;
 
+use crate::DemError;
 use crate::vec3::{V3, dot, norm, scale, sub};
 
 /// One triangle, vertices in m.
@@ -179,9 +180,11 @@ pub fn closest_point_on_triangle(p: V3, t: &Tri) -> V3 {
     crate::vec3::add(a, crate::vec3::add(scale(ab, v), scale(ac, w)))
 }
 
-/// Reads an ASCII STL file (the format `rca furnace` writes).
-pub fn read_stl(path: &Path) -> Result<Vec<Tri>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+/// Reads an ASCII STL file (the format `rca furnace` writes). Errors are
+/// [`DemError::Input`], naming the file (and the line of a bad vertex).
+pub fn read_stl(path: &Path) -> Result<Vec<Tri>, DemError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| DemError::Input(format!("{}: {e}", path.display())))?;
     let mut tris = Vec::new();
     let mut cur: Vec<V3> = Vec::with_capacity(3);
     for (ln, line) in text.lines().enumerate() {
@@ -189,10 +192,9 @@ pub fn read_stl(path: &Path) -> Result<Vec<Tri>, String> {
         if it.next() == Some("vertex") {
             let mut v = [0.0; 3];
             for c in &mut v {
-                *c = it
-                    .next()
-                    .and_then(|s| s.parse().ok())
-                    .ok_or_else(|| format!("{}:{}: bad vertex line", path.display(), ln + 1))?;
+                *c = it.next().and_then(|s| s.parse().ok()).ok_or_else(|| {
+                    DemError::Input(format!("{}:{}: bad vertex line", path.display(), ln + 1))
+                })?;
             }
             cur.push(v);
             if cur.len() == 3 {
@@ -202,10 +204,10 @@ pub fn read_stl(path: &Path) -> Result<Vec<Tri>, String> {
         }
     }
     if !cur.is_empty() || tris.is_empty() {
-        return Err(format!(
+        return Err(DemError::Input(format!(
             "{}: not an ASCII STL with whole triangles",
             path.display()
-        ));
+        )));
     }
     Ok(tris)
 }

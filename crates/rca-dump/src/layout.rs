@@ -60,6 +60,72 @@ const ORDER: &[(&str, usize)] = &[
     ("heatFlux", 1),
 ];
 
+/// Why the columns of a dump, or the keywords that say what they are, do not give what rca
+/// reads ([`LocalLayout::from_keywords`], [`LocalLayout::select`],
+/// [`AtomColumns::find`](crate::AtomColumns::find)). The messages name no file: the caller
+/// adds it.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum LayoutError {
+    /// A keyword the LIGGGHTS compute does not have.
+    #[error("unknown keyword {0:?}; LIGGGHTS knows {known}", known = keyword_list())]
+    UnknownKeyword(String),
+    /// A keyword listed twice.
+    #[error("keyword {0:?} given twice")]
+    DuplicateKeyword(String),
+    /// The keywords lack `id`.
+    #[error("keyword \"id\" is required: without it rows cannot be tied to particles")]
+    NoIdKeyword,
+    /// A dump column beyond the compute's columns.
+    #[error("column {} of the compute is beyond the {width} columns its keywords give", column + 1)]
+    ColumnBeyond {
+        /// The compute column, 0-based.
+        column: usize,
+        /// The number of columns the keywords give.
+        width: usize,
+    },
+    /// A local dump without the id columns.
+    #[error(
+        "the dump holds compute columns {} but not {} (compute columns {} and {} with these keywords); add them to the dump local command",
+        columns.iter().map(|c| (c + 1).to_string()).collect::<Vec<_>>().join(" "),
+        match compute {
+            LocalSource::Pair => "the two particle ids",
+            LocalSource::Wall => "the mesh id and the particle id",
+        },
+        ids[0] + 1,
+        ids[1] + 1
+    )]
+    NoIds {
+        /// Which compute.
+        compute: LocalSource,
+        /// The compute columns the dump holds, 0-based.
+        columns: Vec<usize>,
+        /// The compute columns of the ids, 0-based.
+        ids: [usize; 2],
+    },
+    /// An atom dump without a column rca needs.
+    #[error(
+        "the dump has no `{name}` column (columns: {}); rca needs id, type, x, y, z and radius",
+        columns.join(" ")
+    )]
+    NoAtomColumn {
+        /// The column's usual name (`id`, `type`, `x`, `y`, `z`).
+        name: &'static str,
+        /// The columns the dump has.
+        columns: Vec<String>,
+    },
+    /// An atom dump with scaled and unscaled position columns.
+    #[error(
+        "the dump mixes scaled and unscaled positions ({} {} {}); use x y z, xu yu zu, xs ys zs or xsu ysu zsu",
+        .0[0], .0[1], .0[2]
+    )]
+    MixedScaling([String; 3]),
+}
+
+/// The compute's keywords, in order, comma-separated.
+fn keyword_list() -> String {
+    ORDER.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+}
+
 /// Column indices (0-based) of the quantities rca reads from a local dump.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LocalLayout {
@@ -83,19 +149,15 @@ impl LocalLayout {
     pub fn from_keywords<S: AsRef<str>>(
         source: LocalSource,
         keywords: &[S],
-    ) -> Result<Self, String> {
+    ) -> Result<Self, LayoutError> {
         let mut seen = vec![false; ORDER.len()];
         for k in keywords {
             let k = k.as_ref();
             let Some(pos) = ORDER.iter().position(|(name, _)| *name == k) else {
-                let names: Vec<&str> = ORDER.iter().map(|(n, _)| *n).collect();
-                return Err(format!(
-                    "unknown keyword {k:?}; LIGGGHTS knows {}",
-                    names.join(", ")
-                ));
+                return Err(LayoutError::UnknownKeyword(k.to_string()));
             };
             if seen[pos] {
-                return Err(format!("keyword {k:?} given twice"));
+                return Err(LayoutError::DuplicateKeyword(k.to_string()));
             }
             seen[pos] = true;
         }
@@ -107,8 +169,7 @@ impl LocalLayout {
                 col += width;
             }
         }
-        let id = start[2]
-            .ok_or("keyword \"id\" is required: without it rows cannot be tied to particles")?;
+        let id = start[2].ok_or(LayoutError::NoIdKeyword)?;
         let ids = match source {
             LocalSource::Pair => [id, id + 1],
             LocalSource::Wall => [id, id + 2],
@@ -135,29 +196,20 @@ impl LocalLayout {
     /// `cols[k]` is the 0-based compute column of the dump's column `k` (from the header's
     /// `c_ID[n]` names). The ids must be among them; the overlap and the positions are used
     /// when present (the positions only as their whole block of six, in order).
-    pub fn select(&self, cols: &[usize]) -> Result<LocalLayout, String> {
+    pub fn select(&self, cols: &[usize]) -> Result<LocalLayout, LayoutError> {
         if let Some(&c) = cols.iter().find(|&&c| c >= self.width) {
-            return Err(format!(
-                "column {} of the compute is beyond the {} columns its keywords give",
-                c + 1,
-                self.width
-            ));
+            return Err(LayoutError::ColumnBeyond {
+                column: c,
+                width: self.width,
+            });
         }
         let at = |c: usize| cols.iter().position(|&x| x == c);
         let (Some(a), Some(b)) = (at(self.ids[0]), at(self.ids[1])) else {
-            let what = match self.source {
-                LocalSource::Pair => "the two particle ids",
-                LocalSource::Wall => "the mesh id and the particle id",
-            };
-            return Err(format!(
-                "the dump holds compute columns {} but not {what} (compute columns {} and {} with these keywords); add them to the dump local command",
-                cols.iter()
-                    .map(|c| (c + 1).to_string())
-                    .collect::<Vec<_>>()
-                    .join(" "),
-                self.ids[0] + 1,
-                self.ids[1] + 1
-            ));
+            return Err(LayoutError::NoIds {
+                compute: self.source,
+                columns: cols.to_vec(),
+                ids: self.ids,
+            });
         };
         let wall = self.source == LocalSource::Wall;
         let base = self.pos.map(|p| if wall { p - 3 } else { p });
@@ -215,9 +267,14 @@ mod tests {
         // The identity selection is the layout itself.
         assert_eq!(full.select(&(0..14).collect::<Vec<_>>()).unwrap(), full);
         // Without the ids: said so.
-        let e = full.select(&[0, 13]).unwrap_err();
+        let e = full.select(&[0, 13]).unwrap_err().to_string();
         assert!(e.contains("particle ids") && e.contains("7 and 8"), "{e}");
-        assert!(full.select(&[6, 7, 20]).unwrap_err().contains("beyond"));
+        assert!(
+            full.select(&[6, 7, 20])
+                .unwrap_err()
+                .to_string()
+                .contains("beyond")
+        );
         let mixed: Vec<String> = ["c_pgl[7]", "c_other[8]"]
             .iter()
             .map(|s| s.to_string())
@@ -261,13 +318,55 @@ mod tests {
         assert!(
             LocalLayout::from_keywords(LocalSource::Pair, &["pos", "idd"])
                 .unwrap_err()
+                .to_string()
                 .contains("\"idd\"")
         );
         assert!(
             LocalLayout::from_keywords(LocalSource::Pair, &["pos"])
                 .unwrap_err()
+                .to_string()
                 .contains("\"id\"")
         );
         assert!(LocalLayout::from_keywords(LocalSource::Pair, &["id", "id"]).is_err());
+    }
+
+    #[test]
+    fn layout_messages() {
+        let msg = |e: LayoutError| e.to_string();
+        assert_eq!(
+            msg(LocalLayout::from_keywords(LocalSource::Pair, &["pos", "idd"]).unwrap_err()),
+            "unknown keyword \"idd\"; LIGGGHTS knows pos, vel, id, force, force_normal, force_tangential, torque, torque_normal, torque_tangential, history, contactArea, delta, contactPoint, ms_id, heatFlux"
+        );
+        assert_eq!(
+            msg(LocalLayout::from_keywords(LocalSource::Pair, &["id", "id"]).unwrap_err()),
+            "keyword \"id\" given twice"
+        );
+        assert_eq!(
+            msg(LocalLayout::from_keywords(LocalSource::Pair, &["pos"]).unwrap_err()),
+            "keyword \"id\" is required: without it rows cannot be tied to particles"
+        );
+        let pairs = LocalLayout::from_keywords(LocalSource::Pair, &["pos", "id", "delta"]).unwrap();
+        assert_eq!(
+            msg(pairs.select(&[0, 10]).unwrap_err()),
+            "column 11 of the compute is beyond the 10 columns its keywords give"
+        );
+        assert_eq!(
+            msg(pairs.select(&[0, 1, 2]).unwrap_err()),
+            "the dump holds compute columns 1 2 3 but not the two particle ids (compute columns 7 and 8 with these keywords); add them to the dump local command"
+        );
+        let walls = LocalLayout::from_keywords(LocalSource::Wall, &["id", "delta"]).unwrap();
+        assert_eq!(
+            msg(walls.select(&[3]).unwrap_err()),
+            "the dump holds compute columns 4 but not the mesh id and the particle id (compute columns 1 and 3 with these keywords); add them to the dump local command"
+        );
+        let cols = |s: &str| s.split(' ').map(String::from).collect::<Vec<_>>();
+        assert_eq!(
+            msg(crate::AtomColumns::find(&cols("id type x y radius")).unwrap_err()),
+            "the dump has no `z` column (columns: id type x y radius); rca needs id, type, x, y, z and radius"
+        );
+        assert_eq!(
+            msg(crate::AtomColumns::find(&cols("id type xs y zs radius")).unwrap_err()),
+            "the dump mixes scaled and unscaled positions (xs y zs); use x y z, xu yu zu, xs ys zs or xsu ysu zsu"
+        );
     }
 }

@@ -19,7 +19,9 @@ mod vtk;
 
 pub use error::DumpError;
 pub use header::{BoxBounds, DumpKind, Header};
-pub use layout::{DEFAULT_PAIR_KEYWORDS, DEFAULT_WALL_KEYWORDS, LocalLayout, LocalSource};
+pub use layout::{
+    DEFAULT_PAIR_KEYWORDS, DEFAULT_WALL_KEYWORDS, LayoutError, LocalLayout, LocalSource,
+};
 pub use parse::{
     AtomColumns, AtomFrame, IdIndex, PairFrame, WallFrame, parse_atoms, parse_pairs, parse_walls,
 };

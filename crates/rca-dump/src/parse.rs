@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::header::{BoxBounds, DumpKind, Header, parse_header};
-use crate::layout::{LocalLayout, LocalSource};
+use crate::layout::{LayoutError, LocalLayout, LocalSource};
 use crate::number::{Column, parse_f64, parse_id, scan_row, split_row};
 use crate::{DumpError, RawFrame};
 
@@ -31,15 +31,12 @@ pub struct AtomColumns {
 
 impl AtomColumns {
     /// Finds the columns rca needs among the names of `ITEM: ATOMS`.
-    pub fn find(columns: &[String]) -> Result<Self, String> {
+    pub fn find(columns: &[String]) -> Result<Self, LayoutError> {
         let at = |names: &[&str]| columns.iter().position(|c| names.contains(&c.as_str()));
-        let need = |names: &[&str]| {
-            at(names).ok_or_else(|| {
-                format!(
-                    "the dump has no `{}` column (columns: {}); rca needs id, type, x, y, z and radius",
-                    names[0],
-                    columns.join(" ")
-                )
+        let need = |names: &[&'static str]| {
+            at(names).ok_or_else(|| LayoutError::NoAtomColumn {
+                name: names[0],
+                columns: columns.to_vec(),
             })
         };
         let id = need(&["id"])?;
@@ -52,10 +49,7 @@ impl AtomColumns {
         let is_scaled = |k: usize| columns[pos[k]].contains('s');
         let scaled = is_scaled(0);
         if (1..3).any(|k| is_scaled(k) != scaled) {
-            return Err(format!(
-                "the dump mixes scaled and unscaled positions ({} {} {}); use x y z, xu yu zu, xs ys zs or xsu ysu zsu",
-                columns[pos[0]], columns[pos[1]], columns[pos[2]]
-            ));
+            return Err(LayoutError::MixedScaling(pos.map(|p| columns[p].clone())));
         }
         let (radius, is_diameter) = match (at(&["radius"]), at(&["diameter"])) {
             (Some(r), _) => (Some(r), false),
@@ -357,64 +351,52 @@ fn par_chunks<'a>(raw: &'a RawFrame, h: &Header) -> Option<Vec<(&'a [u8], usize)
     (chunks.iter().map(|c| c.1).sum::<usize>() == h.n_rows).then_some(chunks)
 }
 
-/// `v` cut into consecutive parts of `counts[k]` items, one per chunk; an empty `v` (a column
-/// not asked for) gives empty parts.
-fn split_counts<'a, T>(mut v: &'a mut [T], counts: &[usize]) -> Vec<&'a mut [T]> {
-    let asked = !v.is_empty();
-    counts
-        .iter()
-        .map(|&c| {
-            let (part, rest) = std::mem::take(&mut v).split_at_mut(if asked { c } else { 0 });
-            v = rest;
-            part
-        })
-        .collect()
+/// The rows of a frame by the fast path alone, chunk by chunk in parallel, each chunk writing
+/// its own part of the result (`row` turns one line into one value). `None` when
+/// [`par_chunks`] declines or any row is not plain; the rows, when they come, are those the
+/// sequential parse gives. The one parallel row loop of atom and local dumps.
+fn par_rows<T: Copy + Default + Send>(
+    raw: &RawFrame,
+    h: &Header,
+    row: &(impl Fn(&[u8]) -> Option<T> + Sync),
+) -> Option<Vec<T>> {
+    let chunks = par_chunks(raw, h)?;
+    let mut out = vec![T::default(); h.n_rows];
+    let mut rest = out.as_mut_slice();
+    let mut tasks = Vec::with_capacity(chunks.len());
+    for c in &chunks {
+        let (part, tail) = std::mem::take(&mut rest).split_at_mut(c.1);
+        rest = tail;
+        tasks.push((c.0, part));
+    }
+    use rayon::prelude::*;
+    let ok = tasks.into_par_iter().all(|(bytes, part)| {
+        // Exactly `part.len()` newline-ended lines (counted by `par_chunks`).
+        let mut start = 0;
+        for (k, end) in memchr::memchr_iter(b'\n', bytes).enumerate() {
+            let Some(v) = row(&bytes[start..end]) else {
+                return false;
+            };
+            part[k] = v;
+            start = end + 1;
+        }
+        true
+    });
+    ok.then_some(out)
 }
 
-/// The rows of an atom frame by the fast path alone, chunk by chunk in parallel, each chunk
-/// writing its own part of the columns. `None` when [`par_chunks`] declines or any row is not
-/// plain; the rows, when they come, are those the sequential parse gives.
+/// The rows of an atom frame by the fast path alone ([`par_rows`]), as columns.
 fn par_atom_rows(
     raw: &RawFrame,
     h: &Header,
     row: &(impl Fn(&[u8]) -> Option<(u64, u32, [f64; 3], f64)> + Sync),
 ) -> Option<AtomRows> {
-    let chunks = par_chunks(raw, h)?;
-    let n = h.n_rows;
-    let (mut ids, mut types, mut pos, mut radius) = (
-        vec![0u64; n],
-        vec![0u32; n],
-        vec![[0.0f64; 3]; n],
-        vec![0.0f64; n],
-    );
-    let counts: Vec<usize> = chunks.iter().map(|c| c.1).collect();
-    let tasks: Vec<_> = chunks
-        .iter()
-        .zip(split_counts(&mut ids, &counts))
-        .zip(split_counts(&mut types, &counts))
-        .zip(split_counts(&mut pos, &counts))
-        .zip(split_counts(&mut radius, &counts))
-        .map(|((((c, i), t), p), r)| (c.0, i, t, p, r))
-        .collect();
-    use rayon::prelude::*;
-    let ok = tasks.into_par_iter().all(|(bytes, i, t, p, r)| {
-        // Exactly `i.len()` newline-ended lines (counted by `par_chunks`).
-        let mut start = 0;
-        for (k, end) in memchr::memchr_iter(b'\n', bytes).enumerate() {
-            let Some((id, ty, xyz, rad)) = row(&bytes[start..end]) else {
-                return false;
-            };
-            (i[k], t[k], p[k], r[k]) = (id, ty, xyz, rad);
-            start = end + 1;
-        }
-        true
-    });
-    ok.then_some(AtomRows {
-        ids,
-        types,
-        pos,
-        radius,
-    })
+    let rows = par_rows(raw, h, row)?;
+    let mut cols = AtomRows::with_capacity(rows.len());
+    for (id, ty, p, r) in rows {
+        cols.push(id, ty, p, r);
+    }
+    Some(cols)
 }
 
 fn bad_number(raw: &RawFrame, line: usize, what: &str, tok: &[u8]) -> DumpError {
@@ -463,8 +445,13 @@ pub fn parse_atoms(raw: &RawFrame) -> Result<AtomFrame, DumpError> {
         return crate::vtk::atoms(raw);
     }
     let h = header_of(raw, DumpKind::Atoms)?;
-    let cols = AtomColumns::find(&h.columns)
-        .map_err(|m| DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, m))?;
+    let cols = AtomColumns::find(&h.columns).map_err(|e| {
+        DumpError::syntax(
+            &raw.path,
+            raw.first_line + h.header_lines - 1,
+            e.to_string(),
+        )
+    })?;
     let scale = if cols.is_diameter { 0.5 } else { 1.0 };
     // The fast path's plan: what to do with each column up to the last needed one.
     let needed: Vec<usize> = [cols.id, cols.kind, cols.pos[0], cols.pos[1], cols.pos[2]]
@@ -657,8 +644,12 @@ fn parse_local(
             ));
         }
         Some(cols) if cols.iter().copied().ne(0..layout.width) => {
-            selected = layout.select(&cols).map_err(|m| {
-                DumpError::syntax(&raw.path, raw.first_line + h.header_lines - 1, m)
+            selected = layout.select(&cols).map_err(|e| {
+                DumpError::syntax(
+                    &raw.path,
+                    raw.first_line + h.header_lines - 1,
+                    e.to_string(),
+                )
             })?;
             &selected
         }
@@ -790,8 +781,7 @@ fn six(f: &[f64; 7]) -> [f64; 6] {
     [f[1], f[2], f[3], f[4], f[5], f[6]]
 }
 
-/// The rows of a local dump by the fast path alone, chunk by chunk in parallel, as
-/// [`par_atom_rows`] does for atoms.
+/// The rows of a local dump by the fast path alone ([`par_rows`]), as columns.
 fn par_local_rows(
     raw: &RawFrame,
     h: &Header,
@@ -799,42 +789,14 @@ fn par_local_rows(
     want_pos: bool,
     row: &(impl Fn(&[u8]) -> Option<([u64; 2], [f64; 7])> + Sync),
 ) -> Option<LocalCols> {
-    let chunks = par_chunks(raw, h)?;
-    let n = h.n_rows;
-    let (mut a, mut b) = (vec![0u64; n], vec![0u64; n]);
-    let mut delta = vec![0.0f64; if want_delta { n } else { 0 }];
-    let mut pos = vec![[0.0f64; 6]; if want_pos { n } else { 0 }];
-    let counts: Vec<usize> = chunks.iter().map(|c| c.1).collect();
-    let tasks: Vec<_> = chunks
-        .iter()
-        .zip(split_counts(&mut a, &counts))
-        .zip(split_counts(&mut b, &counts))
-        .zip(split_counts(&mut delta, &counts))
-        .zip(split_counts(&mut pos, &counts))
-        .map(|((((c, a), b), d), p)| (c.0, a, b, d, p))
-        .collect();
-    use rayon::prelude::*;
-    let ok = tasks.into_par_iter().all(|(bytes, a, b, d, p)| {
-        let mut start = 0;
-        for (k, end) in memchr::memchr_iter(b'\n', bytes).enumerate() {
-            let Some((ints, floats)) = row(&bytes[start..end]) else {
-                return false;
-            };
-            (a[k], b[k]) = (ints[0], ints[1]);
-            if want_delta {
-                d[k] = floats[0];
-            }
-            if want_pos {
-                p[k] = six(&floats);
-            }
-            start = end + 1;
-        }
-        true
-    });
-    ok.then_some(LocalCols {
-        ids: [a, b],
-        delta: want_delta.then_some(delta),
-        pos: want_pos.then_some(pos),
+    let rows = par_rows(raw, h, row)?;
+    Some(LocalCols {
+        ids: [
+            rows.iter().map(|r| r.0[0]).collect(),
+            rows.iter().map(|r| r.0[1]).collect(),
+        ],
+        delta: want_delta.then(|| rows.iter().map(|r| r.1[0]).collect()),
+        pos: want_pos.then(|| rows.iter().map(|r| six(&r.1)).collect()),
     })
 }
 

@@ -1,6 +1,73 @@
 //! Base cases of the two papers, in full-scale SI units.
 
+use std::path::PathBuf;
+
 use serde::{Deserialize, Serialize};
+
+/// Parameters that do not describe a buildable sector ([`FurnaceCase::validate`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum CaseError {
+    /// A length or the scale that is zero, negative or not finite.
+    #[error("{name} must be positive, got {value}")]
+    NotPositive {
+        /// `scale`, `furnace radius`, `electrode radius` or `burden height`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A tip height that is negative or not finite, m.
+    #[error("tip height must be >= 0 m, got {0}")]
+    TipHeight(f64),
+    /// The electrode reaches the furnace wall.
+    #[error("the electrode does not fit inside the furnace radius")]
+    ElectrodeOutside,
+    /// The electrode reaches the 60° plane.
+    #[error("the electrode crosses the 60° symmetry plane; increase the pitch radius")]
+    ElectrodeCrossesSymmetry,
+    /// The tip is not below the burden's top.
+    #[error("the electrode tip is above the burden")]
+    TipAboveBurden,
+    /// Feed mass fractions whose sum is not 1.
+    #[error("material mass fractions sum to {0}, not 1")]
+    MassFractions(f64),
+    /// A diameter range that is empty or not positive, m.
+    #[error("{material}: diameter range {range:?} is not valid")]
+    Diameter {
+        /// The material's name.
+        material: String,
+        /// The range given, m.
+        range: (f64, f64),
+    },
+}
+
+/// A `case.toml` that cannot be read ([`load_case`](crate::load_case)).
+#[derive(Debug, thiserror::Error)]
+pub enum LoadCaseError {
+    /// The file could not be read.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Underlying error.
+        source: std::io::Error,
+    },
+    /// TOML syntax error, wrong type or unknown key.
+    #[error("{}: {source}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// toml's error, with line and column.
+        source: toml::de::Error,
+    },
+    /// The parameters do not describe a buildable sector.
+    #[error("{}: {error}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        error: CaseError,
+    },
+}
 
 /// A burden material of a case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -245,12 +312,12 @@ impl FurnaceCase {
     }
 
     /// Checks the parameters describe a buildable sector.
-    pub fn validate(&self) -> Result<(), String> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+    pub fn validate(&self) -> Result<(), CaseError> {
+        let pos = |name: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(format!("{name} must be positive, got {v}"))
+                Err(CaseError::NotPositive { name, value })
             }
         };
         pos("scale", self.scale)?;
@@ -258,32 +325,27 @@ impl FurnaceCase {
         pos("electrode radius", self.electrode_radius)?;
         pos("burden height", self.burden_height)?;
         if !(self.tip_height.is_finite() && self.tip_height >= 0.0) {
-            return Err(format!(
-                "tip height must be >= 0 m, got {}",
-                self.tip_height
-            ));
+            return Err(CaseError::TipHeight(self.tip_height));
         }
         if self.pitch_radius + self.electrode_radius >= self.furnace_radius {
-            return Err("the electrode does not fit inside the furnace radius".into());
+            return Err(CaseError::ElectrodeOutside);
         }
         if self.pitch_radius * (std::f64::consts::PI / 3.0).sin() <= self.electrode_radius {
-            return Err(
-                "the electrode crosses the 60° symmetry plane; increase the pitch radius".into(),
-            );
+            return Err(CaseError::ElectrodeCrossesSymmetry);
         }
         if self.tip_height >= self.burden_height {
-            return Err("the electrode tip is above the burden".into());
+            return Err(CaseError::TipAboveBurden);
         }
         let total: f64 = self.materials.iter().map(|m| m.mass_fraction).sum();
         if (total - 1.0).abs() > 1e-9 {
-            return Err(format!("material mass fractions sum to {total}, not 1"));
+            return Err(CaseError::MassFractions(total));
         }
         for m in &self.materials {
             if !(m.diameter.0 > 0.0 && m.diameter.1 >= m.diameter.0) {
-                return Err(format!(
-                    "{}: diameter range {:?} is not valid",
-                    m.name, m.diameter
-                ));
+                return Err(CaseError::Diameter {
+                    material: m.name.clone(),
+                    range: m.diameter,
+                });
             }
         }
         Ok(())
@@ -293,6 +355,40 @@ impl FurnaceCase {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn invalid_cases_are_named() {
+        let base = FurnaceCase::base();
+        assert_eq!(base.validate(), Ok(()));
+        let msg = |f: &dyn Fn(&mut FurnaceCase)| {
+            let mut c = base.clone();
+            f(&mut c);
+            c.validate().unwrap_err().to_string()
+        };
+        assert_eq!(msg(&|c| c.scale = -2.0), "scale must be positive, got -2");
+        assert_eq!(
+            msg(&|c| c.tip_height = f64::NAN),
+            "tip height must be >= 0 m, got NaN"
+        );
+        assert_eq!(
+            msg(&|c| c.tip_height = c.burden_height),
+            "the electrode tip is above the burden"
+        );
+        assert_eq!(
+            msg(&|c| c.materials[0].diameter = (0.02, 0.01)),
+            format!(
+                "{}: diameter range (0.02, 0.01) is not valid",
+                base.materials[0].name
+            )
+        );
+        let mut heavy = base.clone();
+        heavy.materials[0].mass_fraction += 0.5;
+        let total: f64 = heavy.materials.iter().map(|m| m.mass_fraction).sum();
+        assert_eq!(
+            heavy.validate().unwrap_err().to_string(),
+            format!("material mass fractions sum to {total}, not 1")
+        );
+    }
 
     #[test]
     fn default_dt_is_fifteen_percent_of_the_smallest_rayleigh_time() {

@@ -13,7 +13,7 @@ mod case;
 mod mesh;
 mod write;
 
-pub use case::{FurnaceCase, MESHES, Material, rayleigh_time};
+pub use case::{CaseError, FurnaceCase, LoadCaseError, MESHES, Material, rayleigh_time};
 pub use mesh::{Mesh, Triangle, sector_meshes};
 pub use write::{WriteError, fill_count, scene_geometry, size_classes, write_all};
 
@@ -29,11 +29,19 @@ pub const PREFILL_FLOOR_PER_BURDEN: f64 = 0.4;
 pub const GRAVITY_M_S2: f64 = 9.81;
 
 /// Reads a `case.toml` written by [`write_all`].
-pub fn load_case(path: &std::path::Path) -> Result<FurnaceCase, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let case: FurnaceCase =
-        toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-    case.validate()
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn load_case(path: &std::path::Path) -> Result<FurnaceCase, LoadCaseError> {
+    let path_buf = || path.to_path_buf();
+    let text = std::fs::read_to_string(path).map_err(|source| LoadCaseError::Io {
+        path: path_buf(),
+        source,
+    })?;
+    let case: FurnaceCase = toml::from_str(&text).map_err(|source| LoadCaseError::Parse {
+        path: path_buf(),
+        source,
+    })?;
+    case.validate().map_err(|error| LoadCaseError::Invalid {
+        path: path_buf(),
+        error,
+    })?;
     Ok(case)
 }

@@ -473,7 +473,8 @@ pub fn write_all(
     dt: f64,
     out: &Path,
 ) -> Result<Vec<PathBuf>, WriteError> {
-    case.validate().map_err(WriteError::Invalid)?;
+    case.validate()
+        .map_err(|e| WriteError::Invalid(e.to_string()))?;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(WriteError::Invalid(format!(
             "dt must be positive, got {dt}"

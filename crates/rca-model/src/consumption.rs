@@ -38,6 +38,29 @@ pub struct Rates {
     pub ore: f64,
 }
 
+/// A [`ConsumptionLaw`] whose parameters are out of range ([`ConsumptionLaw::validate`]).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum LawError {
+    /// The temperatures are not ordered `0 < θ_rxn ≤ θ_melt < 1`.
+    #[error(
+        "need 0 < theta_rxn <= theta_melt < 1, got theta_rxn = {theta_rxn}, theta_melt = {theta_melt}"
+    )]
+    Temperatures {
+        /// The reaction temperature given.
+        theta_rxn: f64,
+        /// The melting temperature given.
+        theta_melt: f64,
+    },
+    /// A peak rate that is negative or not finite.
+    #[error("{name} must be a finite rate >= 0 (1/s), got {value}")]
+    Rate {
+        /// `pc_max` or `pm_max`.
+        name: &'static str,
+        /// The rate given, 1/s.
+        value: f64,
+    },
+}
+
 /// Dimensionless temperature `θ = 2/δ − 1/δ²` (1 at the tip surface, → 0 far away).
 pub fn theta(delta: f64) -> f64 {
     let d = delta.max(1.0);
@@ -65,16 +88,16 @@ impl ConsumptionLaw {
     };
 
     /// Checks `0 < θ_rxn ≤ θ_melt < 1` and non-negative finite rates.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), LawError> {
         if !(self.theta_rxn > 0.0 && self.theta_rxn <= self.theta_melt && self.theta_melt < 1.0) {
-            return Err(format!(
-                "need 0 < theta_rxn <= theta_melt < 1, got theta_rxn = {}, theta_melt = {}",
-                self.theta_rxn, self.theta_melt
-            ));
+            return Err(LawError::Temperatures {
+                theta_rxn: self.theta_rxn,
+                theta_melt: self.theta_melt,
+            });
         }
         for (name, v) in [("pc_max", self.pc_max), ("pm_max", self.pm_max)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} must be a finite rate >= 0 (1/s), got {v}"));
+                return Err(LawError::Rate { name, value: v });
             }
         }
         Ok(())
@@ -155,6 +178,27 @@ mod tests {
             }
             .validate()
             .is_err()
+        );
+    }
+
+    #[test]
+    fn law_errors_name_the_values() {
+        let law = ConsumptionLaw::BASE_CASE;
+        let melt = ConsumptionLaw {
+            theta_melt: 0.3,
+            ..law
+        };
+        assert_eq!(
+            melt.validate().unwrap_err().to_string(),
+            "need 0 < theta_rxn <= theta_melt < 1, got theta_rxn = 0.45, theta_melt = 0.3"
+        );
+        let rate = ConsumptionLaw {
+            pm_max: f64::NAN,
+            ..law
+        };
+        assert_eq!(
+            rate.validate().unwrap_err().to_string(),
+            "pm_max must be a finite rate >= 0 (1/s), got NaN"
         );
     }
 

@@ -37,6 +37,29 @@ pub fn film_resistance(rho_film: f64, a_m: f64) -> f64 {
     rho_film / (std::f64::consts::PI * a_m * a_m)
 }
 
+/// The scene's interface terms added to a contact's resistance `ohm` (Ω): Holm's constriction
+/// when `holm`, then the film `rho_film` (Ω·m²), over the spot of radius `spot_m()` (m; only
+/// evaluated when a term applies). `sigma_j` is `f64::INFINITY` for an electrode. The one
+/// place both the pair and the wall contacts take the terms from, in this order of additions.
+pub fn with_interface_terms(
+    ohm: f64,
+    holm: bool,
+    sigma_i: f64,
+    sigma_j: f64,
+    rho_film: f64,
+    spot_m: impl FnOnce() -> f64,
+) -> f64 {
+    if !(holm || rho_film > 0.0) {
+        return ohm;
+    }
+    let a = spot_m();
+    let mut ohm = ohm;
+    if holm {
+        ohm += holm_constriction(sigma_i, sigma_j, a);
+    }
+    ohm + film_resistance(rho_film, a)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

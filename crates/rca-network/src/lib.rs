@@ -104,6 +104,61 @@ impl ContactNetwork {
     /// which attachments are ideal, never on the conductance values, so one plan serves every
     /// network with the same contacts ([`ReductionPlan::matches`]).
     pub fn plan(&self, prune: bool) -> Result<ReductionPlan, SolveError> {
+        self.check_rows()?;
+        let key = |list: &[(u32, Attachment)]| -> Vec<(u32, bool)> {
+            list.iter()
+                .map(|&(r, a)| (r, a == Attachment::Ideal))
+                .collect()
+        };
+        let mut plan = ReductionPlan {
+            edges: self.edges.iter().map(|&(a, b, _)| (a, b)).collect(),
+            cathode: key(&self.cathode),
+            anode: key(&self.anode),
+            prune,
+            outcome: PlanOutcome::Open,
+        };
+        let touched = TouchedRows::of(self);
+        let (merged, shorted) = self.merge_ideal(&touched);
+        if let Some(node) = shorted {
+            plan.outcome = PlanOutcome::Short { node };
+            return Ok(plan);
+        }
+        let (edges, first) = merge_parallel(self.graph_edges(&touched, &merged));
+        let mut passes = vec![first];
+        let Some(alive) = joining_component(&edges, &merged) else {
+            return Ok(plan);
+        };
+        let n_component = alive.iter().filter(|&&a| a).count();
+        let (original, in_component, edges) = renumber_component(&alive, edges);
+        passes.push(in_component);
+        let m = original.len();
+        let mut alive = vec![true; m];
+        // `prune = false` keeps the component whole, for field output.
+        let (edges, n_dangling, n_series) = if prune {
+            reduce::reduce_repeatedly(m, edges, &mut alive, &mut passes)
+        } else {
+            (edges, 0, 0)
+        };
+        let (ops, nodes) = build_ops(&edges, &alive, &original, &touched.rows_of);
+        let stats = ReductionStats {
+            n_component,
+            n_dangling,
+            n_series,
+            n_network: nodes.len(),
+        };
+        plan.outcome = PlanOutcome::Connected {
+            passes,
+            ops,
+            nodes,
+            stats,
+        };
+        Ok(plan)
+    }
+
+    /// Errors if an edge joins a node to itself or a row out of range, or an attachment names
+    /// a row out of range, as [`SolveError::BadEdge`] with the item's number among the inputs
+    /// of a [`ReductionPlan`] (edges, then conductance attachments).
+    fn check_rows(&self) -> Result<(), SolveError> {
         let n = self.n_nodes;
         let bad = |edge: usize, a: u32, b: u32, g: f64| SolveError::BadEdge {
             edge,
@@ -129,64 +184,37 @@ impl ContactNetwork {
                 item += 1;
             }
         }
-        let key = |list: &[(u32, Attachment)]| -> Vec<(u32, bool)> {
-            list.iter()
-                .map(|&(r, a)| (r, a == Attachment::Ideal))
-                .collect()
-        };
-        let mut plan = ReductionPlan {
-            edges: self.edges.iter().map(|&(a, b, _)| (a, b)).collect(),
-            cathode: key(&self.cathode),
-            anode: key(&self.anode),
-            prune,
-            outcome: PlanOutcome::Open,
-        };
-        // Only rows with a contact or an attachment take part (in a burden frame a third of
-        // the particles conduct): they are numbered in row order, which keeps every list below
-        // sorted exactly as row numbers would, at the cost of one pass over the rows.
-        const TOUCHED: u32 = u32::MAX - 1;
-        let mut local = vec![u32::MAX; n];
-        for &(a, b, _) in &self.edges {
-            local[a as usize] = TOUCHED;
-            local[b as usize] = TOUCHED;
-        }
-        for &(row, _) in self.cathode.iter().chain(&self.anode) {
-            local[row as usize] = TOUCHED;
-        }
-        // Touched rows numbered in row order without a branch per row (a third are touched).
-        let mut count = 0u32;
-        for l in local.iter_mut() {
-            let touched = *l == TOUCHED;
-            *l = if touched { count } else { u32::MAX };
-            count += u32::from(touched);
-        }
-        let nl = count as usize;
-        let mut rows_of: Vec<u32> = vec![0; nl + 1];
-        for (row, &l) in local.iter().enumerate() {
-            // Untouched rows write the spare last slot.
-            rows_of[(l as usize).min(nl)] = row as u32;
-        }
-        rows_of.truncate(nl);
-        // Graph nodes: 0 = cathode, 1 = anode, 2 + k = the k-th touched row.
-        let g_of = |row: u32| local[row as usize] + 2;
-        // Ideal attachments map rows onto the electrode node.
+        Ok(())
+    }
+
+    /// Graph node of each touched row after the ideal attachments map their rows onto the
+    /// electrode node (indexed by graph node, see [`TouchedRows::graph_node`]), and the first
+    /// row (in touched order) ideally attached to both electrodes, if any: a short.
+    fn merge_ideal(&self, touched: &TouchedRows) -> (Vec<u32>, Option<u32>) {
+        let nl = touched.len();
         let mut merged: Vec<u32> = (0..nl as u32 + 2).collect();
         let mut ideal = vec![[false; 2]; nl];
         for (t, list) in [&self.cathode, &self.anode].into_iter().enumerate() {
             for &(row, a) in list {
                 if a == Attachment::Ideal {
-                    ideal[g_of(row) as usize - 2][t] = true;
-                    merged[g_of(row) as usize] = t as u32;
+                    ideal[touched.graph_node(row) as usize - 2][t] = true;
+                    merged[touched.graph_node(row) as usize] = t as u32;
                 }
             }
         }
-        if let Some(node) = ideal.iter().position(|f| f[0] && f[1]) {
-            plan.outcome = PlanOutcome::Short {
-                node: rows_of[node],
-            };
-            return Ok(plan);
-        }
-        // All edges in graph-node space, electrodes included, with the input they come from.
+        let shorted = ideal
+            .iter()
+            .position(|f| f[0] && f[1])
+            .map(|node| touched.rows_of[node]);
+        (merged, shorted)
+    }
+
+    /// All edges in graph-node space (`merged`), electrodes included, as `(a, b, input)` with
+    /// `a < b` and the input each comes from (edges, then conductance attachments), sorted by
+    /// node pair with the inputs of one pair in input order; edges within one merged node are
+    /// left out.
+    fn graph_edges(&self, touched: &TouchedRows, merged: &[u32]) -> Vec<(u32, u32, u32)> {
+        let g_of = |row: u32| touched.graph_node(row);
         // The attachments come first: their electrode end is node 0 or 1, below every
         // particle, so with sorted attachment and contact lists (as the contact search and the
         // surface search deliver them) the whole list is sorted without a sort.
@@ -214,128 +242,170 @@ impl ContactNetwork {
             // Stable: parallel edges keep the order of the inputs, whatever the sort.
             all.sort_by_key(|x| (x.0, x.1));
         }
-        // Parallel edges merged: one pass from inputs to distinct node pairs.
-        let mut passes = Vec::new();
-        let mut first = reduce::Pass::select(std::iter::empty());
-        let mut edges: Vec<(u32, u32)> = Vec::with_capacity(all.len());
-        for &(a, b, k) in &all {
-            first.parts.push(reduce::Part::Edge(k));
-            let end = first.parts.len() as u32;
-            if edges.last() == Some(&(a, b)) {
-                // Another contact between the same two nodes: the edge grows by one part.
-                if let Some(last) = first.out_start.last_mut() {
-                    *last = end;
-                }
-            } else {
-                edges.push((a, b));
-                first.out_start.push(end);
-            }
-        }
-        drop(all);
-        passes.push(first);
-
-        let mut uf = UnionFind::<u32>::new(nl + 2);
-        for &(a, b) in &edges {
-            uf.union(a, b);
-        }
-        if !uf.equiv(CATHODE as u32, ANODE as u32) {
-            return Ok(plan);
-        }
-
-        let root = uf.find(CATHODE as u32);
-        let alive: Vec<bool> = (0..nl as u32 + 2)
-            .map(|v| v >= 2 && merged[v as usize] == v && uf.find(v) == root)
-            .collect();
-        let n_component = alive.iter().filter(|&&a| a).count();
-
-        // From here on only the component's nodes are numbered (terminals stay 0 and 1), so
-        // the work is proportional to the network, not to the particles of the frame. The
-        // numbering is monotonic, so the edge list stays sorted.
-        let mut compact = vec![u32::MAX; nl + 2];
-        let mut original: Vec<u32> = vec![CATHODE as u32, ANODE as u32];
-        compact[CATHODE] = CATHODE as u32;
-        compact[ANODE] = ANODE as u32;
-        for v in 2..nl + 2 {
-            if alive[v] {
-                compact[v] = original.len() as u32;
-                original.push(v as u32);
-            }
-        }
-        let m = original.len();
-        let keep =
-            |&(a, b): &(u32, u32)| (a < 2 || alive[a as usize]) && (b < 2 || alive[b as usize]);
-        let in_component = (0..edges.len()).filter(|&k| keep(&edges[k]));
-        passes.push(reduce::Pass::select(in_component));
-        let mut edges: Vec<(u32, u32)> = edges
-            .iter()
-            .filter(|e| keep(e))
-            .map(|&(a, b)| (compact[a as usize], compact[b as usize]))
-            .collect();
-        let mut alive = vec![true; m];
-        let (mut n_dangling, mut n_series) = (0, 0);
-        // Dangling trees and series chains, until neither changes much: eliminating a chain
-        // that closes on itself can leave a new dangling tree behind. (`prune = false` keeps
-        // the component whole, for field output.) Each pass costs a full sweep of the network
-        // while later passes remove ever fewer nodes (in a burden frame: 55 %, 18 %, 7 %, 3 %,
-        // 1 %, …, over a dozen passes), so passes stop once one removes less than 2 % of what
-        // is left: the rest is cheaper for the solver.
-        let mut remaining = m - 2;
-        if prune {
-            loop {
-                let (reduced, pass, dropped, eliminated) =
-                    reduce::reduce_pass(m, &edges, &mut alive);
-                passes.push(pass);
-                edges = reduced;
-                n_dangling += dropped;
-                n_series += eliminated;
-                let removed = dropped + eliminated;
-                if removed == 0 || removed * 50 < remaining {
-                    break;
-                }
-                remaining -= removed;
-            }
-        }
-
-        let mut index = vec![u32::MAX; m];
-        let mut nodes = Vec::new();
-        for v in 2..m {
-            if alive[v] {
-                index[v] = nodes.len() as u32;
-                nodes.push(rows_of[original[v] as usize - 2]);
-            }
-        }
-        let mut ops = Vec::with_capacity(edges.len());
-        for (k, &(x, y)) in edges.iter().enumerate() {
-            let k = k as u32;
-            let (x, y) = (x as usize, y as usize);
-            match (x, y) {
-                (CATHODE, ANODE) => ops.push(BuildOp::Direct(k)),
-                (t @ (CATHODE | ANODE), v) | (v, t @ (CATHODE | ANODE)) => {
-                    if alive[v] {
-                        ops.push(BuildOp::Terminal(index[v], t == CATHODE, k));
-                    }
-                }
-                (v, w) => {
-                    if alive[v] && alive[w] {
-                        ops.push(BuildOp::Edge(index[v], index[w], k));
-                    }
-                }
-            }
-        }
-        let stats = ReductionStats {
-            n_component,
-            n_dangling,
-            n_series,
-            n_network: nodes.len(),
-        };
-        plan.outcome = PlanOutcome::Connected {
-            passes,
-            ops,
-            nodes,
-            stats,
-        };
-        Ok(plan)
+        all
     }
+}
+
+/// The rows that take part, those with a contact or an attachment (in a burden frame a third
+/// of the particles conduct), numbered in row order: that keeps every list built from them
+/// sorted exactly as row numbers would, at the cost of one pass over the rows.
+struct TouchedRows {
+    /// Number of each row among the touched ones (`u32::MAX` for a row not touched).
+    local: Vec<u32>,
+    /// Row of each touched number.
+    rows_of: Vec<u32>,
+}
+
+impl TouchedRows {
+    /// The touched rows of `net` (whose rows are checked).
+    fn of(net: &ContactNetwork) -> Self {
+        let n = net.n_nodes;
+        const TOUCHED: u32 = u32::MAX - 1;
+        let mut local = vec![u32::MAX; n];
+        for &(a, b, _) in &net.edges {
+            local[a as usize] = TOUCHED;
+            local[b as usize] = TOUCHED;
+        }
+        for &(row, _) in net.cathode.iter().chain(&net.anode) {
+            local[row as usize] = TOUCHED;
+        }
+        // Touched rows numbered in row order without a branch per row (a third are touched).
+        let mut count = 0u32;
+        for l in local.iter_mut() {
+            let touched = *l == TOUCHED;
+            *l = if touched { count } else { u32::MAX };
+            count += u32::from(touched);
+        }
+        let nl = count as usize;
+        let mut rows_of: Vec<u32> = vec![0; nl + 1];
+        for (row, &l) in local.iter().enumerate() {
+            // Untouched rows write the spare last slot.
+            rows_of[(l as usize).min(nl)] = row as u32;
+        }
+        rows_of.truncate(nl);
+        TouchedRows { local, rows_of }
+    }
+
+    /// Number of touched rows.
+    fn len(&self) -> usize {
+        self.rows_of.len()
+    }
+
+    /// Graph node of a touched row: 0 = cathode, 1 = anode, 2 + k = the k-th touched row.
+    fn graph_node(&self, row: u32) -> u32 {
+        self.local[row as usize] + 2
+    }
+}
+
+/// Parallel edges merged: the distinct node pairs of `all` (sorted by node pair, as
+/// [`ContactNetwork::graph_edges`] gives it) and the pass from the inputs to them, each pair's
+/// conductance the sum of its inputs' in order.
+fn merge_parallel(all: Vec<(u32, u32, u32)>) -> (Vec<(u32, u32)>, reduce::Pass) {
+    let mut first = reduce::Pass::select(std::iter::empty());
+    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(all.len());
+    for &(a, b, k) in &all {
+        first.parts.push(reduce::Part::Edge(k));
+        let end = first.parts.len() as u32;
+        if edges.last() == Some(&(a, b)) {
+            // Another contact between the same two nodes: the edge grows by one part.
+            if let Some(last) = first.out_start.last_mut() {
+                *last = end;
+            }
+        } else {
+            edges.push((a, b));
+            first.out_start.push(end);
+        }
+    }
+    (edges, first)
+}
+
+/// The free graph nodes of the component joining the cathode to the anode (`true` for a
+/// node `≥ 2` that is its own `merged` node and in that component), or `None` when no path
+/// joins them: an open circuit. `merged` has one entry per graph node.
+fn joining_component(edges: &[(u32, u32)], merged: &[u32]) -> Option<Vec<bool>> {
+    let n_graph = merged.len();
+    let mut uf = UnionFind::<u32>::new(n_graph);
+    for &(a, b) in edges {
+        uf.union(a, b);
+    }
+    if !uf.equiv(CATHODE as u32, ANODE as u32) {
+        return None;
+    }
+    let root = uf.find(CATHODE as u32);
+    Some(
+        (0..n_graph as u32)
+            .map(|v| v >= 2 && merged[v as usize] == v && uf.find(v) == root)
+            .collect(),
+    )
+}
+
+/// The component's nodes numbered compactly (terminals stay 0 and 1), so that the work from
+/// here on is proportional to the network, not to the particles of the frame: the graph node
+/// of each new number, the pass that keeps the component's edges, and those edges renumbered.
+/// The numbering is monotonic, so the edge list stays sorted.
+fn renumber_component(
+    alive: &[bool],
+    edges: Vec<(u32, u32)>,
+) -> (Vec<u32>, reduce::Pass, Vec<(u32, u32)>) {
+    let n_graph = alive.len();
+    let mut compact = vec![u32::MAX; n_graph];
+    let mut original: Vec<u32> = vec![CATHODE as u32, ANODE as u32];
+    compact[CATHODE] = CATHODE as u32;
+    compact[ANODE] = ANODE as u32;
+    for v in 2..n_graph {
+        if alive[v] {
+            compact[v] = original.len() as u32;
+            original.push(v as u32);
+        }
+    }
+    let keep = |&(a, b): &(u32, u32)| (a < 2 || alive[a as usize]) && (b < 2 || alive[b as usize]);
+    let in_component = (0..edges.len()).filter(|&k| keep(&edges[k]));
+    let pass = reduce::Pass::select(in_component);
+    let edges: Vec<(u32, u32)> = edges
+        .iter()
+        .filter(|e| keep(e))
+        .map(|&(a, b)| (compact[a as usize], compact[b as usize]))
+        .collect();
+    (original, pass, edges)
+}
+
+/// The solver's system from the reduced `edges` (compact numbering, `alive` per node): the
+/// build step of each edge, by its index, and the row of each free unknown, in solver order.
+/// `original` maps compact numbers to graph nodes, `rows_of` touched numbers to rows.
+fn build_ops(
+    edges: &[(u32, u32)],
+    alive: &[bool],
+    original: &[u32],
+    rows_of: &[u32],
+) -> (Vec<BuildOp>, Vec<u32>) {
+    let m = alive.len();
+    let mut index = vec![u32::MAX; m];
+    let mut nodes = Vec::new();
+    for v in 2..m {
+        if alive[v] {
+            index[v] = nodes.len() as u32;
+            nodes.push(rows_of[original[v] as usize - 2]);
+        }
+    }
+    let mut ops = Vec::with_capacity(edges.len());
+    for (k, &(x, y)) in edges.iter().enumerate() {
+        let k = k as u32;
+        let (x, y) = (x as usize, y as usize);
+        match (x, y) {
+            (CATHODE, ANODE) => ops.push(BuildOp::Direct(k)),
+            (t @ (CATHODE | ANODE), v) | (v, t @ (CATHODE | ANODE)) => {
+                if alive[v] {
+                    ops.push(BuildOp::Terminal(index[v], t == CATHODE, k));
+                }
+            }
+            (v, w) => {
+                if alive[v] && alive[w] {
+                    ops.push(BuildOp::Edge(index[v], index[w], k));
+                }
+            }
+        }
+    }
+    (ops, nodes)
 }
 
 /// One edge of the reduced system, by its index in the last pass's output.

@@ -15,16 +15,15 @@ use rca_contacts::{
 use rca_dump::{
     AtomFrame, LocalLayout, PairFrame, RawFrame, WallFrame, parse_atoms, parse_pairs, parse_walls,
 };
-use rca_model::interface::{
-    effective_radius, film_resistance, hertz_contact_radius, holm_constriction,
-};
+use rca_model::interface::{effective_radius, hertz_contact_radius, with_interface_terms};
 use rca_model::{pair_resistance, wall_half_resistance};
 use rca_network::{Attachment, ContactNetwork, Reduction, ReductionPlan};
 use rca_scene::{ElectrodeContact, Scene, Surface};
 use rca_solver::{SolveOptions, SymbolicCache};
 
 use crate::ProcessError;
-use crate::row::{FrameResult, ModeResult, Status, Timings};
+use crate::Status;
+use crate::row::{FrameResult, ModeResult, Timings};
 
 pub use rca_scene::Mode;
 
@@ -235,7 +234,8 @@ fn periodic_cell(atoms: &AtomFrame) -> Result<PeriodicCell, ProcessError> {
         periodic,
     };
     if cell.any() {
-        cell.check_tilt().map_err(|m| frame_err(atoms, m))?;
+        cell.check_tilt()
+            .map_err(|e| frame_err(atoms, e.to_string()))?;
     }
     Ok(cell)
 }
@@ -253,7 +253,7 @@ fn pair_contacts(
     let cell = periodic_cell(atoms)?;
     let Some(p) = pairs else {
         let found = find_pairs_periodic(&atoms.pos, &atoms.radius, conductive, &cell)
-            .map_err(|m| frame_err(atoms, m))?;
+            .map_err(|e| frame_err(atoms, e.to_string()))?;
         return Ok(found.into_iter().map(|c| (c.i, c.j, c.delta)).collect());
     };
     let where_ = |k: usize| format!("{}:{}", p.path.display(), p.data_line + k);
@@ -445,7 +445,7 @@ impl ContactCache {
         let set = &mut self.sets[pos];
         for m in modes {
             for name in [&m.cathode, &m.anode] {
-                let surface = scene.surface(name).map_err(ProcessError::Input)?;
+                let surface = scene.surface(name)?;
                 if set.surfaces.iter().any(|(s, _)| s == surface) {
                     continue;
                 }
@@ -522,15 +522,14 @@ fn attachments(
             if h.deep {
                 *n_deep += 1;
             }
-            let mut ohm = h.ohm;
-            let film = scene.wall_film(m, surface);
-            if scene.network.holm_constriction || film > 0.0 {
-                let a = hertz_contact_radius(r, delta);
-                if scene.network.holm_constriction {
-                    ohm += holm_constriction(s, f64::INFINITY, a);
-                }
-                ohm += film_resistance(film, a);
-            }
+            let ohm = with_interface_terms(
+                h.ohm,
+                scene.network.holm_constriction,
+                s,
+                f64::INFINITY,
+                scene.wall_film(m, surface),
+                || hertz_contact_radius(r, delta),
+            );
             out.push((
                 c.i,
                 // A half-term too small to invert is an ideal contact for all purposes.
@@ -606,15 +605,14 @@ fn pair_conductances(
                 if r.deep {
                     n_deep += 1;
                 }
-                let mut ohm = r.ohm;
-                let rho_film = film[ma * nm + mb];
-                if holm || rho_film > 0.0 {
-                    let spot = hertz_contact_radius(effective_radius(ra, rb), delta);
-                    if holm {
-                        ohm += holm_constriction(sigma[ma], sigma[mb], spot);
-                    }
-                    ohm += film_resistance(rho_film, spot);
-                }
+                let ohm = with_interface_terms(
+                    r.ohm,
+                    holm,
+                    sigma[ma],
+                    sigma[mb],
+                    film[ma * nm + mb],
+                    || hertz_contact_radius(effective_radius(ra, rb), delta),
+                );
                 let g = 1.0 / ohm;
                 if !g.is_finite() {
                     return Err(frame_err(
@@ -798,8 +796,8 @@ pub fn evaluate(
     let mut new_plans = Vec::new();
     for mode in modes {
         let t2 = Instant::now();
-        let cathode = scene.surface(&mode.cathode).map_err(ProcessError::Input)?;
-        let anode = scene.surface(&mode.anode).map_err(ProcessError::Input)?;
+        let cathode = scene.surface(&mode.cathode)?;
+        let anode = scene.surface(&mode.anode)?;
         let found = |surface: &Surface| {
             contacts
                 .surfaces

@@ -21,9 +21,7 @@ pub use frame::{
     ContactCache, Field, FrameConfig, FrameInput, Mode, ParsedFrame, evaluate, parse_frame,
 };
 pub use inputs::{Inputs, default_scene_path, resolve_inputs, resolve_inputs_list};
-pub use row::{
-    CSV_COLUMNS, FRAME_COLUMNS, FrameResult, Layout, MODE_COLUMNS, ModeResult, Status,
-    TIMING_COLUMNS, Table, Timings, fmt_f64,
-};
+pub use rca_schema::{Header, Layout, Status, fmt_f64};
+pub use row::{FrameResult, ModeResult, Table, Timings};
 pub use run::{RunEvent, RunOptions, RunSummary, Untouched, Variant, run};
 pub use vtk::VtkSeries;

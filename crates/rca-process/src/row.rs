@@ -1,4 +1,9 @@
-//! One output row per timestep, and its CSV form.
+//! One output row per timestep, and its CSV form (the columns and their order are
+//! `rca-schema`'s).
+
+use rca_schema::{
+    CLASSIC_SPLIT, FRAME_COLUMNS, Header, Layout, MODE_COLUMNS, Status, TIMING_COLUMNS, fmt_f64,
+};
 
 /// Seconds spent in each stage of one frame (wall clock, one thread).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -11,34 +16,6 @@ pub struct Timings {
     pub graph_s: f64,
     /// Assembly, factorisation and solve, s.
     pub solve_s: f64,
-}
-
-/// What a row's resistance means.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
-    /// Solved to the requested accuracy.
-    Ok,
-    /// No conductive path: resistance `inf`.
-    Open,
-    /// A particle is ideally attached to both electrodes: resistance 0.
-    Short,
-    /// The solver could not reach the requested accuracy; no resistance is written.
-    Inaccurate,
-    /// The frame could not be processed (bad input; the message is in the run's warnings).
-    Error,
-}
-
-impl Status {
-    /// The CSV word.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Status::Ok => "ok",
-            Status::Open => "open",
-            Status::Short => "short",
-            Status::Inaccurate => "inaccurate",
-            Status::Error => "error",
-        }
-    }
 }
 
 /// The result of one conduction mode at one timestep.
@@ -90,47 +67,12 @@ pub struct FrameResult {
     pub timings: Timings,
 }
 
-/// How rows are laid out when there are several modes (or a sweep).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Layout {
-    /// One line per timestep; each mode's columns prefixed `CATHODE:ANODE/`. With one mode,
-    /// the columns carry no prefix ([`CSV_COLUMNS`]).
-    #[default]
-    Wide,
-    /// One line per timestep and mode, with a `mode` column.
-    Long,
-}
-
-/// Columns of one mode, in order.
-pub const MODE_COLUMNS: &[&str] = &[
-    "resistance_ohm",
-    "resistance_full_ohm",
-    "connected",
-    "n_cathode",
-    "n_anode",
-    "n_network",
-    "n_deep",
-    "current_imbalance",
-    "residual",
-    "status",
-    "solver",
-    "error_estimate",
-];
-
-/// Columns every layout starts with (after `timestep, time_s` and any key columns).
-pub const FRAME_COLUMNS: &[&str] = &["n_particles", "n_conductive", "n_contacts"];
-
-/// The CSV writer's view of a run: which modes, which layout, which extra columns.
+/// The CSV writer's view of a run: its [`Header`] (modes, layout, extra columns), and how a
+/// frame result becomes lines in that order.
 #[derive(Clone, Debug)]
 pub struct Table {
-    /// Mode names (`CATHODE:ANODE`), in order.
-    pub modes: Vec<String>,
-    /// Layout.
-    pub layout: Layout,
-    /// Add [`TIMING_COLUMNS`].
-    pub timings: bool,
-    /// Add `parameter, value` key columns (a sweep).
-    pub sweep: bool,
+    /// The table's shape.
+    pub header: Header,
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -138,7 +80,8 @@ fn opt(v: Option<f64>) -> String {
 }
 
 impl ModeResult {
-    fn fields(&self) -> [String; 12] {
+    /// The fields in the order of [`MODE_COLUMNS`] (the array length ties them).
+    fn fields(&self) -> [String; MODE_COLUMNS.len()] {
         [
             opt(self.resistance_ohm),
             opt(self.resistance_full_ohm),
@@ -161,38 +104,9 @@ impl ModeResult {
 }
 
 impl Table {
-    /// One mode, no sweep, wide: exactly [`CSV_COLUMNS`] (the classic layout).
-    fn classic(&self) -> bool {
-        self.modes.len() == 1 && self.layout == Layout::Wide && !self.sweep
-    }
-
     /// The header fields.
     pub fn header(&self) -> Vec<String> {
-        let mut h: Vec<String> = if self.classic() {
-            CSV_COLUMNS.iter().map(|s| s.to_string()).collect()
-        } else {
-            let mut h = vec!["timestep".to_string(), "time_s".to_string()];
-            if self.sweep {
-                h.extend(["parameter".to_string(), "value".to_string()]);
-            }
-            if self.layout == Layout::Long {
-                h.push("mode".to_string());
-            }
-            h.extend(FRAME_COLUMNS.iter().map(|s| s.to_string()));
-            match self.layout {
-                Layout::Long => h.extend(MODE_COLUMNS.iter().map(|s| s.to_string())),
-                Layout::Wide => {
-                    for m in &self.modes {
-                        h.extend(MODE_COLUMNS.iter().map(|c| format!("{m}/{c}")));
-                    }
-                }
-            }
-            h
-        };
-        if self.timings {
-            h.extend(TIMING_COLUMNS.iter().map(|s| s.to_string()));
-        }
-        h
+        self.header.columns()
     }
 
     /// The lines of a frame that failed: timestep, time, keys and `status = error`, every
@@ -223,15 +137,14 @@ impl Table {
             n_particles: 0,
             n_conductive: 0,
             n_contacts: 0,
-            modes: vec![empty; self.modes.len()],
+            modes: vec![empty; self.header.modes.len()],
             timings: Timings::default(),
         };
         let blank = |l: &mut Vec<String>| {
             let header = self.header();
             for (f, h) in l.iter_mut().zip(&header) {
                 let h = h.rsplit('/').next().unwrap_or(h);
-                let keep = ["timestep", "time_s", "parameter", "value", "mode", "status"];
-                if !keep.contains(&h) {
+                if !(rca_schema::is_key(h) || h == rca_schema::STATUS) {
                     f.clear();
                 }
             }
@@ -252,8 +165,10 @@ impl Table {
     /// sweep's `(parameter, value)`.
     pub fn lines(&self, r: &FrameResult, key: Option<(&str, f64)>) -> Vec<Vec<String>> {
         let t = r.timings;
-        let timing = [t.parse_s, t.contacts_s, t.graph_s, t.solve_s].map(fmt_f64);
-        let frame = [
+        // In the order of the schema's columns (the array lengths tie them).
+        let timing: [String; TIMING_COLUMNS.len()] =
+            [t.parse_s, t.contacts_s, t.graph_s, t.solve_s].map(fmt_f64);
+        let frame: [String; FRAME_COLUMNS.len()] = [
             r.n_particles.to_string(),
             r.n_conductive.to_string(),
             r.n_contacts.to_string(),
@@ -270,27 +185,27 @@ impl Table {
             f
         };
         let mut lines = Vec::new();
-        if self.classic() {
+        if self.header.classic() {
             let m = r.modes[0].fields();
             let mut f = vec![r.timestep.to_string(), opt(r.time_s)];
-            f.extend(m[..3].iter().cloned()); // resistance_ohm, resistance_full_ohm, connected
+            f.extend(m[..CLASSIC_SPLIT].iter().cloned());
             f.extend(frame.iter().cloned());
-            f.extend(m[3..].iter().cloned());
+            f.extend(m[CLASSIC_SPLIT..].iter().cloned());
             lines.push(f);
-        } else if self.layout == Layout::Wide {
+        } else if self.header.layout == Layout::Wide {
             let mut f = start(None);
             for m in &r.modes {
                 f.extend(m.fields());
             }
             lines.push(f);
         } else {
-            for (name, m) in self.modes.iter().zip(&r.modes) {
+            for (name, m) in self.header.modes.iter().zip(&r.modes) {
                 let mut f = start(Some(name));
                 f.extend(m.fields());
                 lines.push(f);
             }
         }
-        if self.timings {
+        if self.header.timings {
             for l in &mut lines {
                 l.extend(timing.iter().cloned());
             }
@@ -299,52 +214,74 @@ impl Table {
     }
 }
 
-/// CSV columns of the classic layout (one mode, no sweep), in order.
-pub const CSV_COLUMNS: &[&str] = &[
-    "timestep",
-    "time_s",
-    "resistance_ohm",
-    "resistance_full_ohm",
-    "connected",
-    "n_particles",
-    "n_conductive",
-    "n_contacts",
-    "n_cathode",
-    "n_anode",
-    "n_network",
-    "n_deep",
-    "current_imbalance",
-    "residual",
-    "status",
-    "solver",
-    "error_estimate",
-];
-
-/// Extra columns with `--timings`.
-pub const TIMING_COLUMNS: &[&str] = &["parse_s", "contacts_s", "graph_s", "solve_s"];
-
-/// Shortest round-trip form (`1.5e-5`, `0.0015`), `inf` for infinity.
-pub fn fmt_f64(v: f64) -> String {
-    if v.is_finite() {
-        ryu::Buffer::new().format_finite(v).to_string()
-    } else if v.is_nan() {
-        "nan".to_string()
-    } else if v > 0.0 {
-        "inf".to_string()
-    } else {
-        "-inf".to_string()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn number_format() {
-        assert_eq!(fmt_f64(1.5e-15), "1.5e-15");
-        assert_eq!(fmt_f64(0.0015), "0.0015");
-        assert_eq!(fmt_f64(f64::INFINITY), "inf");
-        assert_eq!(fmt_f64(2.0), "2.0");
+    fn lines_follow_the_header() {
+        let mode = ModeResult {
+            resistance_ohm: Some(2.0),
+            resistance_full_ohm: Some(0.5),
+            connected: true,
+            status: Status::Ok,
+            n_cathode: 3,
+            n_anode: 4,
+            n_network: 5,
+            n_deep: 0,
+            solver: Some(rca_solver::Method::Cg),
+            error_estimate: Some(1e-12),
+            current_imbalance: Some(0.0),
+            residual: Some(1e-14),
+        };
+        let r = FrameResult {
+            timestep: 7,
+            time_s: Some(0.5),
+            n_particles: 10,
+            n_conductive: 9,
+            n_contacts: 8,
+            modes: vec![mode.clone(), mode],
+            timings: Timings::default(),
+        };
+        for (modes, layout, sweep, timings) in [
+            (1, Layout::Wide, false, false),
+            (2, Layout::Wide, false, true),
+            (2, Layout::Long, true, false),
+        ] {
+            let t = Table {
+                header: Header {
+                    modes: ["a:b", "c:d"][..modes]
+                        .iter()
+                        .map(|m| m.to_string())
+                        .collect(),
+                    layout,
+                    timings,
+                    sweep,
+                },
+            };
+            let mut r = r.clone();
+            r.modes.truncate(modes);
+            let h = t.header();
+            let key = sweep.then_some(("k", 1.5));
+            for line in t.lines(&r, key) {
+                assert_eq!(line.len(), h.len());
+                let field = |name: &str| {
+                    let c = h
+                        .iter()
+                        .position(|x| x == name || x.ends_with(&format!("/{name}")));
+                    line[c.expect("column")].clone()
+                };
+                assert_eq!(field("timestep"), "7");
+                assert_eq!(field("n_contacts"), "8");
+                assert_eq!(field("resistance_full_ohm"), "0.5");
+                assert_eq!(field("solver"), "cg");
+                assert_eq!(field("status"), "ok");
+            }
+            for line in t.error_lines(7, None, &key.into_iter().collect::<Vec<_>>()) {
+                assert_eq!(line.len(), h.len());
+                assert!(line.iter().any(|f| f == "error"));
+                assert!(!line.iter().any(|f| f == "8"));
+            }
+        }
     }
 }

@@ -13,8 +13,9 @@ use rca_scene::Scene;
 use crate::ProcessError;
 use crate::frame::{ContactCache, FrameConfig, FrameInput, Mode, evaluate, parse_frame};
 use crate::inputs::Inputs;
-use crate::row::{Layout, Table};
+use crate::row::Table;
 use crate::vtk::VtkSeries;
+use crate::{Header, Layout};
 
 /// One value of a sweep: the scene with one parameter changed.
 #[derive(Clone, Debug)]
@@ -82,6 +83,29 @@ impl Default for RunOptions {
             header: true,
             interrupt: None,
         }
+    }
+}
+
+impl RunOptions {
+    /// The shape of the table this run writes: its modes, layout, timing and sweep columns.
+    pub fn table_header(&self) -> Header {
+        Header {
+            modes: self.modes.iter().map(Mode::name).collect(),
+            layout: self.layout,
+            timings: self.timings,
+            sweep: !self.variants.is_empty(),
+        }
+    }
+
+    /// The key fields of each line of one frame, in the order the run writes them
+    /// ([`Header::frame_keys`]).
+    pub fn frame_keys(&self) -> Vec<Vec<String>> {
+        let sweep: Vec<(String, f64)> = self
+            .variants
+            .iter()
+            .map(|v| (v.parameter.clone(), v.value))
+            .collect();
+        self.table_header().frame_keys(&sweep)
     }
 }
 
@@ -230,129 +254,142 @@ fn write_line(out: &mut impl Write, fields: &[String]) -> Result<(), ProcessErro
         .map_err(ProcessError::Output)
 }
 
-/// Runs the pipeline, writing CSV to `out`. Rows are flushed batch by batch, so an
-/// interrupted or failed run leaves a valid CSV of the rows before the failure.
-///
-/// Parallelism is that of the calling rayon pool.
-pub fn run(
-    scene: &Scene,
-    inputs: &Inputs,
-    opts: &RunOptions,
-    mut out: impl Write,
-    on_event: &(dyn Fn(RunEvent) + Sync),
-) -> Result<RunSummary, ProcessError> {
+/// What a run refuses before reading anything.
+fn check_options(scene: &Scene, opts: &RunOptions) -> Result<(), ProcessError> {
     if opts.modes.is_empty() {
         return Err(ProcessError::Input(
             "no conduction mode: name a cathode and an anode".to_string(),
         ));
     }
-    scene
-        .check_modes(&opts.modes)
-        .map_err(ProcessError::Input)?;
+    scene.check_modes(&opts.modes)?;
     if opts.vtk.is_some() && !opts.variants.is_empty() {
         return Err(ProcessError::Input(
             "field output (--vtk) is for a run, not a sweep".to_string(),
         ));
     }
-    let cache = rca_solver::SymbolicCache::new();
-    let type_radius = crate::frame::type_radii(scene);
-    let cfg = FrameConfig {
-        pair_layout: inputs.pairs.as_ref().map(|(_, l)| l),
-        wall_layout: inputs.walls.as_ref().map(|(_, l)| l),
-        solve: opts.solve,
-        cache: Some(&cache),
-        fields: opts.vtk.is_some(),
-        type_radius: &type_radius,
-        periodic: scene.dump.periodic,
-        export_matrix: opts.export_matrix.as_deref(),
-    };
-    let mode_names: Vec<String> = opts.modes.iter().map(Mode::name).collect();
-    let vtk = opts
-        .vtk
-        .as_ref()
-        .map(|dir| VtkSeries::create(dir, scene, &mode_names))
-        .transpose()?;
-    let table = Table {
-        modes: mode_names,
-        layout: opts.layout,
-        timings: opts.timings,
-        sweep: !opts.variants.is_empty(),
-    };
-    // Everything one frame produces: its lines, and (with --vtk) what was written.
-    // Surfaces touched by no conductive particle in some frame: (first timestep, frames).
-    let untouched: std::sync::Mutex<std::collections::BTreeMap<String, (u64, usize)>> =
-        Default::default();
-    let evaluated = std::sync::atomic::AtomicUsize::new(0);
-    let note_untouched = |res: &crate::FrameResult| {
-        evaluated.fetch_add(1, Ordering::Relaxed);
-        // Each surface once per frame, however many modes use it.
+    Ok(())
+}
+
+/// Surfaces touched by no conductive particle, counted over the frames as they are evaluated
+/// (from several threads).
+#[derive(Default)]
+struct UntouchedCount {
+    frames: std::sync::atomic::AtomicUsize,
+    /// Per surface: (first timestep, frames).
+    surfaces: std::sync::Mutex<std::collections::BTreeMap<String, (u64, usize)>>,
+}
+
+impl UntouchedCount {
+    /// Counts one evaluated frame: each surface once, however many modes use it.
+    fn note(&self, modes: &[Mode], res: &crate::FrameResult) {
+        self.frames.fetch_add(1, Ordering::Relaxed);
         let mut names: Vec<&String> = Vec::new();
-        for (m, r) in opts.modes.iter().zip(&res.modes) {
+        for (m, r) in modes.iter().zip(&res.modes) {
             for (name, n) in [(&m.cathode, r.n_cathode), (&m.anode, r.n_anode)] {
                 if n == 0 && !names.contains(&name) {
                     names.push(name);
                 }
             }
         }
-        if let Ok(mut u) = untouched.lock() {
+        if let Ok(mut u) = self.surfaces.lock() {
             for name in names {
                 let e = u.entry(name.clone()).or_insert((res.timestep, 0));
                 e.0 = e.0.min(res.timestep);
                 e.1 += 1;
             }
         }
-    };
-    let one_frame = |input: &FrameInput| -> Result<FrameLines, ProcessError> {
-        let parsed = parse_frame(&cfg, input)?;
-        // LIGGGHTS ends every line with a newline: a file that does not end with one was cut
-        // short, and its last number may have lost digits. (Checked after parsing, which
-        // names a frame short of rows more precisely.)
-        for f in [
-            Some(&input.atoms),
-            input.pairs.as_ref(),
-            input.walls.as_ref(),
-        ]
-        .into_iter()
-        .flatten()
-        {
-            if f.is_cut_short() {
-                return Err(ProcessError::Frame {
-                    path: f.path.to_path_buf(),
-                    timestep: f.timestep,
-                    msg: "the file ends without a newline, so its last line may be cut short (a truncated file?)".to_string(),
-                });
-            }
+    }
+
+    fn into_untouched(self) -> Untouched {
+        Untouched {
+            frames: self.frames.into_inner(),
+            surfaces: self.surfaces.into_inner().unwrap_or_default(),
         }
+    }
+}
+
+/// What every frame of a run is evaluated with, and what it counts.
+struct FrameWork<'a> {
+    cfg: FrameConfig<'a>,
+    scene: &'a Scene,
+    opts: &'a RunOptions,
+    table: Table,
+    vtk: Option<VtkSeries>,
+    untouched: UntouchedCount,
+}
+
+impl FrameWork<'_> {
+    /// One frame: parsed once, evaluated under the run's scene (or each sweep value's), its
+    /// lines and its timestep.
+    fn lines(&self, input: &FrameInput) -> Result<FrameLines, ProcessError> {
+        let parsed = parse_frame(&self.cfg, input)?;
+        check_not_cut_short(input)?;
+        let modes = &self.opts.modes;
         let mut contacts = ContactCache::default();
-        if opts.variants.is_empty() {
-            let (res, fields) = evaluate(&cfg, scene, &opts.modes, &parsed, &mut contacts)?;
-            note_untouched(&res);
-            if let Some(v) = &vtk {
-                v.write_frame(&parsed.atoms, scene, &fields)?;
+        if self.opts.variants.is_empty() {
+            let (res, fields) = evaluate(&self.cfg, self.scene, modes, &parsed, &mut contacts)?;
+            self.untouched.note(modes, &res);
+            if let Some(v) = &self.vtk {
+                v.write_frame(&parsed.atoms, self.scene, &fields)?;
             }
-            return Ok((table.lines(&res, None), res.timestep));
+            return Ok((self.table.lines(&res, None), res.timestep));
         }
         let mut lines = Vec::new();
-        for v in &opts.variants {
-            let (res, _) = evaluate(&cfg, &v.scene, &opts.modes, &parsed, &mut contacts).map_err(
-                |e| match e {
-                    ProcessError::Frame {
-                        path,
-                        timestep,
-                        msg,
-                    } => ProcessError::Frame {
-                        path,
-                        timestep,
-                        msg: format!("with {} = {}: {msg}", v.parameter, v.value),
-                    },
-                    e => e,
-                },
-            )?;
-            note_untouched(&res);
-            lines.extend(table.lines(&res, Some((&v.parameter, v.value))));
+        for v in &self.opts.variants {
+            let (res, _) = evaluate(&self.cfg, &v.scene, modes, &parsed, &mut contacts)
+                .map_err(|e| under_variant(e, v))?;
+            self.untouched.note(modes, &res);
+            lines.extend(self.table.lines(&res, Some((&v.parameter, v.value))));
         }
         Ok((lines, parsed.atoms.timestep))
-    };
+    }
+}
+
+/// LIGGGHTS ends every line with a newline: a file that does not end with one was cut short,
+/// and its last number may have lost digits. (Checked after parsing, which names a frame
+/// short of rows more precisely.)
+fn check_not_cut_short(input: &FrameInput) -> Result<(), ProcessError> {
+    for f in [
+        Some(&input.atoms),
+        input.pairs.as_ref(),
+        input.walls.as_ref(),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        if f.is_cut_short() {
+            return Err(ProcessError::Frame {
+                path: f.path.to_path_buf(),
+                timestep: f.timestep,
+                msg: "the file ends without a newline, so its last line may be cut short (a truncated file?)".to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A frame's error under a sweep value names the value.
+fn under_variant(e: ProcessError, v: &Variant) -> ProcessError {
+    match e {
+        ProcessError::Frame {
+            path,
+            timestep,
+            msg,
+        } => ProcessError::Frame {
+            path,
+            timestep,
+            msg: format!("with {} = {}: {msg}", v.parameter, v.value),
+        },
+        e => e,
+    }
+}
+
+/// The dumps opened, in step, from `opts.after` on; notes about them told.
+fn open_reading(
+    inputs: &Inputs,
+    opts: &RunOptions,
+    on_event: &(dyn Fn(RunEvent) + Sync),
+) -> Result<Reading, ProcessError> {
     let mut atoms = DumpSeries::open(inputs.atoms.clone())?;
     for f in atoms.empty_files() {
         on_event(RunEvent::SkippedLast(format!(
@@ -380,24 +417,59 @@ pub fn run(
         .as_ref()
         .map(|(f, _)| LocalStream::open("wall contact", f, opts.after))
         .transpose()?;
-
-    if opts.header {
-        write_line(&mut out, &table.header())?;
-    }
-    out.flush().map_err(ProcessError::Output)?;
-    let keys: Vec<(&str, f64)> = opts
-        .variants
-        .iter()
-        .map(|v| (v.parameter.as_str(), v.value))
-        .collect();
-
-    let mut summary = RunSummary::default();
-    let mut reading = Reading {
+    Ok(Reading {
         atoms,
         pairs,
         walls,
         frame_index: 0,
+    })
+}
+
+/// Runs the pipeline, writing CSV to `out`. Rows are flushed batch by batch, so an
+/// interrupted or failed run leaves a valid CSV of the rows before the failure.
+///
+/// Parallelism is that of the calling rayon pool.
+pub fn run(
+    scene: &Scene,
+    inputs: &Inputs,
+    opts: &RunOptions,
+    mut out: impl Write,
+    on_event: &(dyn Fn(RunEvent) + Sync),
+) -> Result<RunSummary, ProcessError> {
+    check_options(scene, opts)?;
+    let cache = rca_solver::SymbolicCache::new();
+    let type_radius = crate::frame::type_radii(scene);
+    let mode_names: Vec<String> = opts.modes.iter().map(Mode::name).collect();
+    let work = FrameWork {
+        cfg: FrameConfig {
+            pair_layout: inputs.pairs.as_ref().map(|(_, l)| l),
+            wall_layout: inputs.walls.as_ref().map(|(_, l)| l),
+            solve: opts.solve,
+            cache: Some(&cache),
+            fields: opts.vtk.is_some(),
+            type_radius: &type_radius,
+            periodic: scene.dump.periodic,
+            export_matrix: opts.export_matrix.as_deref(),
+        },
+        scene,
+        opts,
+        table: Table {
+            header: opts.table_header(),
+        },
+        vtk: opts
+            .vtk
+            .as_ref()
+            .map(|dir| VtkSeries::create(dir, scene, &mode_names))
+            .transpose()?,
+        untouched: UntouchedCount::default(),
     };
+    let mut reading = open_reading(inputs, opts, on_event)?;
+    if opts.header {
+        write_line(&mut out, &work.table.header())?;
+    }
+    out.flush().map_err(ProcessError::Output)?;
+
+    let mut summary = RunSummary::default();
     let batch_size = opts.batch.max(1);
     let mut next = reading.batch(batch_size, opts);
     loop {
@@ -424,56 +496,13 @@ pub fn run(
             || {
                 batch
                     .par_iter()
-                    .map(|(input, _)| one_frame(input))
+                    .map(|(input, _)| work.lines(input))
                     .collect::<Vec<Result<FrameLines, ProcessError>>>()
             },
             || more.then(|| reading.batch(batch_size, opts)),
         );
-        for (res, (input, is_last)) in results.into_iter().zip(&batch) {
-            match res {
-                Ok((lines, timestep)) => {
-                    for l in &lines {
-                        write_line(&mut out, l)?;
-                    }
-                    summary.rows += lines.len();
-                    summary.last_timestep = Some(timestep);
-                    on_event(RunEvent::Row { timestep });
-                }
-                Err(ProcessError::Dump(e)) if *is_last && e.is_truncated() => {
-                    on_event(RunEvent::SkippedLast(format!(
-                        "{e}; skipping this last frame (still being written?)"
-                    )));
-                    summary.skipped += 1;
-                }
-                Err(e @ (ProcessError::Dump(_) | ProcessError::Frame { .. }))
-                    if !opts.fail_fast =>
-                {
-                    // One bad frame costs its own row only: say what is wrong and go on.
-                    let timestep = input.atoms.timestep;
-                    on_event(RunEvent::FrameError(format!(
-                        "{e}; frame written as status=error"
-                    )));
-                    let time_s = scene
-                        .dump
-                        .dt
-                        .map(|dt| crate::frame::step_time(timestep, dt));
-                    let lines = table.error_lines(timestep, time_s, &keys);
-                    for l in &lines {
-                        write_line(&mut out, l)?;
-                    }
-                    summary.rows += lines.len();
-                    summary.failed += 1;
-                    summary.last_timestep = Some(timestep);
-                    on_event(RunEvent::Row { timestep });
-                }
-                Err(e) => {
-                    out.flush().map_err(ProcessError::Output)?;
-                    return Err(e);
-                }
-            }
-        }
-        out.flush().map_err(ProcessError::Output)?;
-        if let Some(v) = &vtk {
+        write_batch(&work, &mut out, results, &batch, &mut summary, on_event)?;
+        if let Some(v) = &work.vtk {
             v.write_collections()?;
         }
         if let Some(e) = pending {
@@ -499,11 +528,72 @@ pub fn run(
             None => break,
         }
     }
-    summary.untouched = Untouched {
-        frames: evaluated.into_inner(),
-        surfaces: untouched.into_inner().unwrap_or_default(),
-    };
+    summary.untouched = work.untouched.into_untouched();
     Ok(summary)
+}
+
+/// Writes a batch's results in order and flushes: a frame's lines, or for a frame that
+/// failed its `error` lines (unless `fail_fast`), or the warning that a last frame still
+/// being written is left out; counts them in `summary`.
+fn write_batch(
+    work: &FrameWork,
+    out: &mut impl Write,
+    results: Vec<Result<FrameLines, ProcessError>>,
+    batch: &[(FrameInput, bool)],
+    summary: &mut RunSummary,
+    on_event: &(dyn Fn(RunEvent) + Sync),
+) -> Result<(), ProcessError> {
+    let keys: Vec<(&str, f64)> = work
+        .opts
+        .variants
+        .iter()
+        .map(|v| (v.parameter.as_str(), v.value))
+        .collect();
+    for (res, (input, is_last)) in results.into_iter().zip(batch) {
+        match res {
+            Ok((lines, timestep)) => {
+                for l in &lines {
+                    write_line(out, l)?;
+                }
+                summary.rows += lines.len();
+                summary.last_timestep = Some(timestep);
+                on_event(RunEvent::Row { timestep });
+            }
+            Err(ProcessError::Dump(e)) if *is_last && e.is_truncated() => {
+                on_event(RunEvent::SkippedLast(format!(
+                    "{e}; skipping this last frame (still being written?)"
+                )));
+                summary.skipped += 1;
+            }
+            Err(e @ (ProcessError::Dump(_) | ProcessError::Frame { .. }))
+                if !work.opts.fail_fast =>
+            {
+                // One bad frame costs its own row only: say what is wrong and go on.
+                let timestep = input.atoms.timestep;
+                on_event(RunEvent::FrameError(format!(
+                    "{e}; frame written as status=error"
+                )));
+                let time_s = work
+                    .scene
+                    .dump
+                    .dt
+                    .map(|dt| crate::frame::step_time(timestep, dt));
+                let lines = work.table.error_lines(timestep, time_s, &keys);
+                for l in &lines {
+                    write_line(out, l)?;
+                }
+                summary.rows += lines.len();
+                summary.failed += 1;
+                summary.last_timestep = Some(timestep);
+                on_event(RunEvent::Row { timestep });
+            }
+            Err(e) => {
+                out.flush().map_err(ProcessError::Output)?;
+                return Err(e);
+            }
+        }
+    }
+    out.flush().map_err(ProcessError::Output)
 }
 
 /// The dumps being read, in step.

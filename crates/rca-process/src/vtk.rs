@@ -28,8 +28,8 @@ use rca_dump::AtomFrame;
 use rca_scene::Scene;
 
 use crate::ProcessError;
+use crate::fmt_f64;
 use crate::frame::Field;
-use crate::row::fmt_f64;
 
 /// Where a run's field files go.
 #[derive(Debug)]

@@ -242,18 +242,7 @@ pub fn write_summary_csv(
     out.flush()
 }
 
-/// Shortest round-trip form, as rca writes numbers (`1.5e-5`, `0.0015`, `2.0`).
-pub(crate) fn fmt_f64(v: f64) -> String {
-    if v.is_finite() {
-        ryu::Buffer::new().format_finite(v).to_string()
-    } else if v.is_nan() {
-        "nan".to_string()
-    } else if v > 0.0 {
-        "inf".to_string()
-    } else {
-        "-inf".to_string()
-    }
-}
+pub(crate) use rca_schema::fmt_f64;
 
 /// A CSV field, quoted only if it must be.
 fn quote(s: &str) -> String {

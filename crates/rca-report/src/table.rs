@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use crate::ReportError;
 use crate::csv::{numbered_lines, split_line};
+use rca_schema as schema;
 
 /// Which of rca's layouts a file has, detected from its header.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,29 +87,6 @@ pub struct Table {
     /// Records in file order (wide: modes of a line in header order).
     pub records: Vec<Record>,
 }
-
-/// rca's numeric columns in the order it writes them; a malformed value in one is an error.
-const KNOWN_NUMERIC: &[&str] = &[
-    "resistance_ohm",
-    "resistance_full_ohm",
-    "n_particles",
-    "n_conductive",
-    "n_contacts",
-    "n_cathode",
-    "n_anode",
-    "n_network",
-    "n_deep",
-    "current_imbalance",
-    "residual",
-    "error_estimate",
-    "parse_s",
-    "contacts_s",
-    "graph_s",
-    "solve_s",
-];
-
-/// Text columns of a mode, never summarised.
-const TEXT: &[&str] = &["status", "solver", "connected"];
 
 /// What one header column is.
 #[derive(Clone, Debug)]
@@ -300,8 +278,8 @@ impl Table {
     pub fn key_columns(&self) -> &'static [&'static str] {
         match self.format {
             Format::Single => &[],
-            Format::Wide | Format::Long => &["mode"],
-            Format::Sweep => &["parameter", "value", "mode"],
+            Format::Wide | Format::Long => &[schema::MODE],
+            Format::Sweep => schema::KEY_COLUMNS,
         }
     }
 }
@@ -330,7 +308,7 @@ impl Layout {
             }
         }
         let has = |n: &str| names.iter().any(|c| c == n);
-        for required in ["timestep", "time_s"] {
+        for required in [schema::TIMESTEP, schema::TIME] {
             if !has(required) {
                 return Err(format!(
                     "no {required} column; expected a CSV written by rca process or rca sweep (header {:?})",
@@ -339,24 +317,24 @@ impl Layout {
             }
         }
         let wide = names.iter().any(|n| n.contains('/'));
-        let format = if has("parameter") || has("value") {
-            for k in ["parameter", "value"] {
+        let format = if has(schema::PARAMETER) || has(schema::VALUE) {
+            for k in [schema::PARAMETER, schema::VALUE] {
                 if !has(k) {
                     return Err(format!("sweep header without a {k} column"));
                 }
             }
-            if !has("mode") && !wide {
+            if !has(schema::MODE) && !wide {
                 return Err("sweep header without a mode column or mode/column names".to_string());
             }
             Format::Sweep
-        } else if has("mode") {
+        } else if has(schema::MODE) {
             Format::Long
         } else if wide {
             Format::Wide
         } else {
             Format::Single
         };
-        if wide && has("mode") {
+        if wide && has(schema::MODE) {
             return Err("both a mode column and mode/column names".to_string());
         }
         // Columns as (mode, base name).
@@ -376,16 +354,15 @@ impl Layout {
             }
         }
         // Numeric slots: rca's known columns first, in rca's order, then unknown ones.
-        let is_key = |c: &str| {
-            matches!(c, "timestep" | "time_s" | "mode" | "parameter" | "value") || TEXT.contains(&c)
-        };
-        let mut columns: Vec<String> = KNOWN_NUMERIC
+        let is_text = |c: &str| schema::kind_of(c) == Some(schema::Kind::Text);
+        let known = schema::numeric_columns();
+        let mut columns: Vec<String> = known
             .iter()
             .filter(|k| split.iter().any(|(_, c)| c == *k))
             .map(|k| k.to_string())
             .collect();
         for (m, c) in &split {
-            let keyword = m.is_none() && is_key(c) || TEXT.contains(c);
+            let keyword = m.is_none() && schema::is_key(c) || is_text(c);
             if !keyword && !columns.iter().any(|x| x == c) {
                 columns.push(c.to_string());
             }
@@ -395,17 +372,17 @@ impl Layout {
             .map(|(m, c)| {
                 let mode = m.map(|m| modes.iter().position(|x| x == m).unwrap_or_default());
                 match (mode, *c) {
-                    (None, "timestep") => Role::Timestep,
-                    (None, "time_s") => Role::Time,
-                    (None, "mode") => Role::Mode,
-                    (None, "parameter") => Role::Parameter,
-                    (None, "value") => Role::Value,
-                    (m, "status") => Role::Status(m.unwrap_or_default()),
-                    (_, c) if TEXT.contains(&c) => Role::Text,
+                    (None, schema::TIMESTEP) => Role::Timestep,
+                    (None, schema::TIME) => Role::Time,
+                    (None, schema::MODE) => Role::Mode,
+                    (None, schema::PARAMETER) => Role::Parameter,
+                    (None, schema::VALUE) => Role::Value,
+                    (m, schema::STATUS) => Role::Status(m.unwrap_or_default()),
+                    (_, c) if is_text(c) => Role::Text,
                     (mode, c) => Role::Numeric {
                         slot: columns.iter().position(|x| x == c).unwrap_or_default(),
                         mode,
-                        strict: KNOWN_NUMERIC.contains(&c),
+                        strict: known.contains(&c),
                     },
                 }
             })

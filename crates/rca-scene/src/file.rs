@@ -7,7 +7,9 @@ use serde::Deserialize;
 
 use crate::geometry::{CylinderGeom, ElectrodeGeom, PlaneGeom};
 
-/// Errors loading a scene. Messages name the file and, for syntax, the line and column.
+/// Errors loading a scene, or in what is asked of it (surfaces, conduction modes, sweeps).
+/// Messages about the file name it and, for syntax, the line and column; those about the
+/// command line quote what was given.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     /// The file could not be read.
@@ -34,6 +36,44 @@ pub enum SceneError {
         /// What is wrong, naming the key.
         message: String,
     },
+    /// No surface of that name ([`Scene::surface`](crate::Scene::surface)).
+    #[error("{}: no surface named {name:?}; the scene defines {}", path.display(), list_or_none(known))]
+    UnknownSurface {
+        /// The scene file.
+        path: PathBuf,
+        /// The name asked for.
+        name: String,
+        /// The surfaces the scene defines, in order.
+        known: Vec<String>,
+    },
+    /// A conduction mode not written `CATHODE:ANODE` ([`Mode::parse`](crate::Mode::parse)).
+    #[error("{0:?}: name a conduction mode as CATHODE:ANODE, e.g. electrode:base")]
+    ModeSyntax(String),
+    /// A conduction mode whose cathode and anode are the same surface.
+    #[error("cathode and anode are both {0:?}; name two different surfaces")]
+    SameSurface(String),
+    /// A conduction mode given twice.
+    #[error("the mode {} is given twice", .0.name())]
+    DuplicateMode(crate::Mode),
+    /// A `--set` without `=` ([`parse_sweep`](crate::parse_sweep)).
+    #[error("--set {0:?}: expected KEY=VALUES, e.g. reductant.conductivity=2500..10000:7")]
+    SweepSyntax(String),
+    /// A `--set KEY=VALUES` whose values do not parse.
+    #[error("--set {spec:?}: {reason}")]
+    SweepValues {
+        /// The whole `KEY=VALUES` given.
+        spec: String,
+        /// What is wrong with the values.
+        reason: crate::ValuesError,
+    },
+}
+
+fn list_or_none(names: &[String]) -> String {
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(", ")
+    }
 }
 
 #[derive(Debug, Default, Deserialize)]

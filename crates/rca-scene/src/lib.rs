@@ -16,4 +16,4 @@ pub use file::SceneError;
 pub use geometry::{CylinderGeom, ElectrodeGeom, Geometry, PlaneGeom};
 pub use mode::Mode;
 pub use resolved::{DumpSpec, ElectrodeContact, Material, NetworkSpec, Report, Scene, Surface};
-pub use sweep::{SweepSpec, key_unit, parse_sweep, parse_values};
+pub use sweep::{SweepSpec, ValuesError, key_unit, parse_sweep, parse_values};

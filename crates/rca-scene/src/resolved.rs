@@ -556,20 +556,16 @@ impl Scene {
         }
     }
 
-    /// The surface called `name`, or an error listing the scene's surfaces.
-    pub fn surface(&self, name: &str) -> Result<&Surface, String> {
-        self.surfaces.get(name).ok_or_else(|| {
-            let names: Vec<&str> = self.surfaces.keys().map(String::as_str).collect();
-            format!(
-                "{}: no surface named {name:?}; the scene defines {}",
-                self.path.display(),
-                if names.is_empty() {
-                    "none".to_string()
-                } else {
-                    names.join(", ")
-                }
-            )
-        })
+    /// The surface called `name`, or [`SceneError::UnknownSurface`] listing the scene's
+    /// surfaces.
+    pub fn surface(&self, name: &str) -> Result<&Surface, SceneError> {
+        self.surfaces
+            .get(name)
+            .ok_or_else(|| SceneError::UnknownSurface {
+                path: self.path.clone(),
+                name: name.to_string(),
+                known: self.surfaces.keys().cloned().collect(),
+            })
     }
 
     /// Overlap correction factor `(Y*_sim / Y*_real)^{2/3}` for a contact between materials
@@ -670,6 +666,7 @@ series = 2
         assert!(
             s.surface("bath")
                 .unwrap_err()
+                .to_string()
                 .contains("defines base, electrode")
         );
     }

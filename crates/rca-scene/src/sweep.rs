@@ -20,10 +20,12 @@ pub struct SweepSpec {
 /// starts with a material or surface name (`reductant.conductivity`); `VALUES` is a
 /// comma-separated list (`250e6,400e6,1e9`), `A..B:N` (N evenly spaced values from A to B,
 /// both included) or `A..B:N:log` (evenly spaced in log).
-pub fn parse_sweep(scene: &Scene, spec: &str) -> Result<SweepSpec, String> {
-    let (key, values) = spec.split_once('=').ok_or_else(|| {
-        format!("--set {spec:?}: expected KEY=VALUES, e.g. reductant.conductivity=2500..10000:7")
-    })?;
+///
+/// Errors are [`SceneError::SweepSyntax`] and [`SceneError::SweepValues`].
+pub fn parse_sweep(scene: &Scene, spec: &str) -> Result<SweepSpec, SceneError> {
+    let (key, values) = spec
+        .split_once('=')
+        .ok_or_else(|| SceneError::SweepSyntax(spec.to_string()))?;
     let key = key.trim();
     let first = key.split('.').next().unwrap_or_default();
     let key = if scene.materials.iter().any(|m| m.name == first) {
@@ -33,7 +35,10 @@ pub fn parse_sweep(scene: &Scene, spec: &str) -> Result<SweepSpec, String> {
     } else {
         key.to_string()
     };
-    let values = parse_values(values.trim()).map_err(|e| format!("--set {spec:?}: {e}"))?;
+    let values = parse_values(values.trim()).map_err(|reason| SceneError::SweepValues {
+        spec: spec.to_string(),
+        reason,
+    })?;
     Ok(SweepSpec { key, values })
 }
 
@@ -59,15 +64,47 @@ pub fn key_unit(key: &str) -> Option<&'static str> {
     })
 }
 
-fn number(s: &str) -> Result<f64, String> {
+/// Why a value list does not parse ([`parse_values`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ValuesError {
+    /// A value that is not a number.
+    #[error("{0:?} is not a number")]
+    NotANumber(String),
+    /// A value that is infinite or NaN.
+    #[error("{0:?} is not a finite number")]
+    NotFinite(String),
+    /// `A..B` without `:N`.
+    #[error("a range needs a count: A..B:N")]
+    NoCount,
+    /// The `N` of `A..B:N` is not a whole number.
+    #[error("the count of A..B:N must be a whole number")]
+    BadCount,
+    /// A spacing other than `log` after `A..B:N:`.
+    #[error("unknown range spacing {0:?}; only \"log\" is known")]
+    UnknownSpacing(String),
+    /// More parts after `A..B:N:log`.
+    #[error("expected A..B:N or A..B:N:log")]
+    ExtraParts,
+    /// A range of fewer than 2 values.
+    #[error("a range needs at least 2 values")]
+    TooFew,
+    /// A range of more values than a sweep takes.
+    #[error("a range has at most {MAX_RANGE_VALUES} values, not {0}")]
+    TooMany(usize),
+    /// A log range with an end that is not positive.
+    #[error("a log range needs positive ends")]
+    LogEnds,
+}
+
+fn number(s: &str) -> Result<f64, ValuesError> {
     let v: f64 = s
         .trim()
         .parse()
-        .map_err(|_| format!("{s:?} is not a number"))?;
+        .map_err(|_| ValuesError::NotANumber(s.to_string()))?;
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("{s:?} is not a finite number"))
+        Err(ValuesError::NotFinite(s.to_string()))
     }
 }
 
@@ -76,7 +113,7 @@ fn number(s: &str) -> Result<f64, String> {
 const MAX_RANGE_VALUES: usize = 1_000_000;
 
 /// Parses a value list (see [`parse_sweep`]).
-pub fn parse_values(s: &str) -> Result<Vec<f64>, String> {
+pub fn parse_values(s: &str) -> Result<Vec<f64>, ValuesError> {
     let Some((a, rest)) = s.split_once("..") else {
         return s.split(',').map(number).collect();
     };
@@ -85,32 +122,26 @@ pub fn parse_values(s: &str) -> Result<Vec<f64>, String> {
     let a = number(a)?;
     let n: usize = parts
         .next()
-        .ok_or("a range needs a count: A..B:N")?
+        .ok_or(ValuesError::NoCount)?
         .trim()
         .parse()
-        .map_err(|_| "the count of A..B:N must be a whole number".to_string())?;
+        .map_err(|_| ValuesError::BadCount)?;
     let log = match parts.next() {
         None => false,
         Some("log") => true,
-        Some(o) => {
-            return Err(format!(
-                "unknown range spacing {o:?}; only \"log\" is known"
-            ));
-        }
+        Some(o) => return Err(ValuesError::UnknownSpacing(o.to_string())),
     };
     if parts.next().is_some() {
-        return Err("expected A..B:N or A..B:N:log".to_string());
+        return Err(ValuesError::ExtraParts);
     }
     if n < 2 {
-        return Err("a range needs at least 2 values".to_string());
+        return Err(ValuesError::TooFew);
     }
     if n > MAX_RANGE_VALUES {
-        return Err(format!(
-            "a range has at most {MAX_RANGE_VALUES} values, not {n}"
-        ));
+        return Err(ValuesError::TooMany(n));
     }
     if log && !(a > 0.0 && b > 0.0) {
-        return Err("a log range needs positive ends".to_string());
+        return Err(ValuesError::LogEnds);
     }
     Ok((0..n)
         .map(|k| {
@@ -239,6 +270,25 @@ mod tests {
         ] {
             assert!(parse_values(bad).is_err(), "{bad}");
         }
+        for (bad, msg) in [
+            ("a,b", "\"a\" is not a number"),
+            ("inf", "\"inf\" is not a finite number"),
+            ("1..2", "a range needs a count: A..B:N"),
+            ("1..2:x", "the count of A..B:N must be a whole number"),
+            (
+                "1..2:3:lin",
+                "unknown range spacing \"lin\"; only \"log\" is known",
+            ),
+            ("1..2:3:log:x", "expected A..B:N or A..B:N:log"),
+            ("1..2:1", "a range needs at least 2 values"),
+            (
+                "1..2:1000001",
+                "a range has at most 1000000 values, not 1000001",
+            ),
+            ("-1..2:3:log", "a log range needs positive ends"),
+        ] {
+            assert_eq!(parse_values(bad).unwrap_err().to_string(), msg, "{bad}");
+        }
     }
 
     /// `A..B:N` reserved N values before checking N: `1..2:99999999999` aborted the process
@@ -252,7 +302,7 @@ mod tests {
             "18446744073709551615",
             "1000001",
         ] {
-            let e = parse_values(&format!("1..2:{n}")).unwrap_err();
+            let e = parse_values(&format!("1..2:{n}")).unwrap_err().to_string();
             assert!(e.contains("at most"), "{e}");
         }
         assert_eq!(parse_values("0..1:1000000").unwrap().len(), 1_000_000);
@@ -266,6 +316,18 @@ mod tests {
         let base = Scene::parse(SCENE, p).unwrap();
         let s = parse_sweep(&base, "coke.conductivity=1,2").unwrap();
         assert_eq!(s.key, "materials.coke.conductivity");
+        assert_eq!(
+            parse_sweep(&base, "coke.conductivity")
+                .unwrap_err()
+                .to_string(),
+            "--set \"coke.conductivity\": expected KEY=VALUES, e.g. reductant.conductivity=2500..10000:7"
+        );
+        assert_eq!(
+            parse_sweep(&base, "coke.conductivity=1..2")
+                .unwrap_err()
+                .to_string(),
+            "--set \"coke.conductivity=1..2\": a range needs a count: A..B:N"
+        );
         let v = Scene::parse_with(SCENE, p, &s.key, 2.0).unwrap();
         assert_eq!(v.materials[0].conductivity, Some(2.0));
         // A value the scene would reject is rejected, naming the setting.

@@ -12,6 +12,7 @@ macro_rules! say {
 
 #[cfg(feature = "mpi")]
 mod mpi_run;
+mod output;
 mod process_cmd;
 mod report_cmd;
 

@@ -1,7 +1,7 @@
 //! `rca process` and `rca sweep`: arguments → run options → the pipeline, with the output
 //! written so that nothing finished is lost (temporary file and rename, `--resume`, Ctrl-C).
 
-use std::io::{BufRead, IsTerminal, Seek, Write};
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -15,6 +15,8 @@ use rca_process::{
     resolve_inputs, resolve_inputs_list, run,
 };
 use rca_scene::Scene;
+
+use crate::output::{Output, partial_path, take_up_partial};
 
 /// Exit code of a run that finished but wrote `error` rows for some frames.
 pub const EXIT_FRAMES_FAILED: u8 = 1;
@@ -54,8 +56,8 @@ pub struct RunArgs {
     #[arg(long)]
     fail_fast: bool,
     /// Keep reading new frames as the simulation writes them (new files, frames appended to
-    /// a file), until Ctrl-C or --idle-exit. A frame is read only once complete. With -o, rows
-    /// go straight into FILE as frames finish.
+    /// a file), until Ctrl-C, --idle-exit or --until-file. A frame is read only once complete.
+    /// With -o, rows go straight into FILE as frames finish.
     #[arg(long)]
     follow: bool,
     /// With --follow: seconds between looks for new frames.
@@ -64,6 +66,10 @@ pub struct RunArgs {
     /// With --follow: stop after this many seconds without a new frame.
     #[arg(long, value_name = "SECONDS", requires = "follow")]
     idle_exit: Option<f64>,
+    /// With --follow: once this file exists, read the dumps one last time and stop (a job
+    /// script creates it when the simulation has ended: `liggghts … && touch done`).
+    #[arg(long, value_name = "FILE", requires = "follow")]
+    until_file: Option<PathBuf>,
     /// Worker threads [default: all cores].
     #[arg(long)]
     threads: Option<usize>,
@@ -189,9 +195,9 @@ fn modes(a: &RunArgs, scene: &Scene) -> Result<Vec<Mode>> {
 /// repeats, two different surfaces).
 fn parse_modes(mut modes: Vec<Mode>, pairs: &[String], scene: &Scene) -> Result<Vec<Mode>> {
     for p in pairs {
-        modes.push(Mode::parse(p).map_err(anyhow::Error::msg)?);
+        modes.push(Mode::parse(p)?);
     }
-    scene.check_modes(&modes).map_err(anyhow::Error::msg)?;
+    scene.check_modes(&modes)?;
     Ok(modes)
 }
 
@@ -245,7 +251,7 @@ pub fn sweep(args: SweepArgs) -> Result<ExitCode> {
     let modes = modes(&args.run, &loaded.scene)?;
     let mut variants = Vec::new();
     for spec in &args.sets {
-        let s = rca_scene::parse_sweep(&loaded.scene, spec).map_err(anyhow::Error::msg)?;
+        let s = rca_scene::parse_sweep(&loaded.scene, spec)?;
         for &value in &s.values {
             let scene = Scene::parse_with(&loaded.text, &loaded.path, &s.key, value)?;
             variants.push(Variant {
@@ -265,90 +271,17 @@ pub fn sweep(args: SweepArgs) -> Result<ExitCode> {
     )
 }
 
-/// How far an earlier output got: its complete length in bytes and last complete timestep.
-/// `keys` are the key columns (`parameter, value, mode`, those present) of each line of one
-/// frame, in order: a frame counts as complete when it has exactly these lines, and the last
-/// complete frame must have these keys (another run's modes or sweep values are an error).
+/// How far an earlier output got ([`rca_schema::resume_point`]), with the file named in the
+/// errors.
 fn resume_point(
     path: &Path,
     header: &[String],
     keys: &[Vec<String>],
-) -> Result<Option<(u64, u64)>> {
-    let lines_per_frame = keys.len();
-    let key_cols: Vec<usize> = ["parameter", "value", "mode"]
-        .iter()
-        .filter_map(|k| header.iter().position(|h| h == k))
-        .collect();
+) -> Result<Option<rca_schema::ResumePoint>> {
     let file = std::fs::File::open(path)
         .with_context(|| format!("--resume: opening {}", path.display()))?;
-    let mut reader = std::io::BufReader::new(file);
-    let mut line = String::new();
-    let mut offset = 0u64;
-    let n = reader
-        .read_line(&mut line)
-        .with_context(|| format!("reading {}", path.display()))?;
-    if n == 0 || !line.ends_with('\n') {
-        return Ok(None); // nothing usable yet: start afresh
-    }
-    if line.trim_end() != header.join(",") {
-        anyhow::bail!(
-            "--resume: {} has a different header (another layout, modes or sweep?):\n  found    {}\n  expected {}",
-            path.display(),
-            line.trim_end(),
-            header.join(",")
-        );
-    }
-    offset += n as u64;
-    // Complete frames: groups of `lines_per_frame` whole lines with the same timestep.
-    let mut good = (offset, None::<u64>);
-    let mut group: (Option<u64>, usize, u64) = (None, 0, offset);
-    let mut group_keys: Vec<Vec<String>> = Vec::new();
-    let mut last_keys: Vec<Vec<String>> = Vec::new();
-    loop {
-        line.clear();
-        let n = reader
-            .read_line(&mut line)
-            .with_context(|| format!("reading {}", path.display()))?;
-        if n == 0 || !line.ends_with('\n') {
-            break; // end, or a line cut short by the interruption
-        }
-        let step: u64 = line
-            .split(',')
-            .next()
-            .and_then(|s| s.parse().ok())
-            .with_context(|| {
-                format!(
-                    "--resume: {}: a line does not start with a timestep: {line:?}",
-                    path.display()
-                )
-            })?;
-        offset += n as u64;
-        if group.0 != Some(step) {
-            group = (Some(step), 0, offset - n as u64);
-            group_keys.clear();
-        }
-        group.1 += 1;
-        let fields: Vec<&str> = line.trim_end().split(',').collect();
-        group_keys.push(
-            key_cols
-                .iter()
-                .map(|&c| fields.get(c).unwrap_or(&"").to_string())
-                .collect(),
-        );
-        if group.1 == lines_per_frame {
-            good = (offset, Some(step));
-            last_keys = group_keys.clone();
-        }
-    }
-    if good.1.is_some() && last_keys != keys {
-        anyhow::bail!(
-            "--resume: the frames of {} are not those of this run (other modes or sweep values?): its last complete frame has the keys {:?}, this run writes {:?}",
-            path.display(),
-            last_keys,
-            keys
-        );
-    }
-    Ok(good.1.map(|step| (good.0, step)))
+    rca_schema::resume_point(std::io::BufReader::new(file), header, keys)
+        .map_err(|e| anyhow::anyhow!("--resume: {} {e}", path.display()))
 }
 
 fn execute(
@@ -378,51 +311,14 @@ fn execute(
         .context("starting worker threads")?;
     let sweep = !variants.is_empty();
     let mut opts = options(a, modes, pool.current_num_threads(), long || sweep)?;
-    // The key columns of each line of one frame, in the order the run writes them.
-    let mut frame_keys: Vec<Vec<String>> = Vec::new();
-    let sweep_keys: Vec<Option<(String, f64)>> = if variants.is_empty() {
-        vec![None]
-    } else {
-        variants
-            .iter()
-            .map(|v| Some((v.parameter.clone(), v.value)))
-            .collect()
-    };
-    for key in &sweep_keys {
-        let mut k = Vec::new();
-        if let Some((p, v)) = key {
-            k.extend([p.clone(), rca_process::fmt_f64(*v)]);
-        }
-        if opts.layout == Layout::Long {
-            for m in &opts.modes {
-                let mut line = k.clone();
-                line.push(m.name());
-                frame_keys.push(line);
-            }
-        } else {
-            frame_keys.push(k);
-        }
-    }
-    let table = Table {
-        modes: opts.modes.iter().map(Mode::name).collect(),
-        layout: opts.layout,
-        timings: opts.timings,
-        sweep: !variants.is_empty(),
-    };
     opts.variants = variants;
+    let table = Table {
+        header: opts.table_header(),
+    };
+    let frame_keys = opts.frame_keys();
     opts.vtk = vtk;
     opts.export_matrix = outputs.export_matrix;
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        // First Ctrl-C: finish the frames in flight, write them, stop. Second: stop now.
-        let _ = ctrlc::set_handler(move || {
-            if flag.swap(true, Ordering::SeqCst) {
-                std::process::exit(i32::from(EXIT_INTERRUPTED));
-            }
-        });
-    }
-    opts.interrupt = Some(interrupt);
+    opts.interrupt = Some(ctrl_c_flag());
 
     #[cfg(feature = "mpi")]
     let mpi_world = crate::mpi_run::World::init();
@@ -436,71 +332,10 @@ fn execute(
         opts.partition = Some((w.rank, w.size));
     }
 
-    // No spinner when the rows go to the same terminal: they would land on its line.
-    let rows_on_terminal = a.output.is_none() && std::io::stdout().is_terminal();
-    let bar = if !a.quiet && std::io::stderr().is_terminal() && !rows_on_terminal {
-        let b = ProgressBar::new_spinner();
-        b.set_style(
-            ProgressStyle::with_template("{spinner} {pos} frames, {per_sec}, {elapsed} {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-        );
-        Some(b)
-    } else {
-        None
-    };
     let quiet = a.quiet;
-    let following = a.follow;
-    // Frame errors already said, by their text without file names and numbers (a layout
-    // mistake gives the same error on every frame): how many more frames had each.
-    let said: std::sync::Mutex<Vec<(String, usize)>> = Default::default();
-    let warned: std::sync::Mutex<std::collections::HashSet<String>> = Default::default();
-    let on_event = |ev: RunEvent| match ev {
-        RunEvent::Row { timestep } => {
-            if let Some(b) = &bar {
-                b.inc(1);
-                b.set_message(format!("timestep {timestep}"));
-            }
-        }
-        // Following a run, the frame being written is skipped on every poll: not news.
-        RunEvent::SkippedLast(_) if following => {}
-        RunEvent::Warning(w) | RunEvent::SkippedLast(w) => {
-            // Following a run reads a file again on every poll: its notes (frames a restart
-            // left out) are said once.
-            let new = warned
-                .lock()
-                .map_or(true, |mut seen| seen.insert(w.clone()));
-            if !quiet && new {
-                match &bar {
-                    Some(b) => b.println(format!("warning: {w}")),
-                    None => say!("warning: {w}"),
-                }
-            }
-        }
-        // Never hidden: an error row without its reason is a silent failure. Said once per
-        // kind, the repeats counted at the end.
-        RunEvent::FrameError(w) => {
-            let key = error_kind(&w);
-            if let Ok(mut said) = said.lock() {
-                if let Some(e) = said.iter_mut().find(|e| e.0 == key) {
-                    e.1 += 1;
-                    return;
-                }
-                said.push((key, 0));
-            }
-            match &bar {
-                Some(b) => b.println(format!("error: {w}")),
-                None => say!("error: {w}"),
-            }
-        }
-    };
-
-    let repeats = || {
-        if let Ok(said) = said.lock() {
-            for (_, more) in said.iter().filter(|e| e.1 > 0) {
-                say!("error: … the same error in {more} more frame(s)");
-            }
-        }
-    };
+    let events = Events::new(a);
+    let on_event = |ev: RunEvent| events.handle(ev);
+    let repeats = || events.repeats();
 
     #[cfg(feature = "mpi")]
     if let Some(world) = &mpi_world {
@@ -519,58 +354,8 @@ fn execute(
         return r;
     }
 
-    // Where rows go, and what to do with the file at the end.
-    let mut rename: Option<(PathBuf, PathBuf)> = None;
-    if let (Some(path), true) = (&a.output, a.resume) {
-        // A run killed before it could rename left its rows in FILE.partial: the latest.
-        let tmp = partial_path(path);
-        if is_regular(&tmp) && std::fs::metadata(&tmp).is_ok_and(|m| m.len() > 0) {
-            std::fs::rename(&tmp, path)
-                .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-            if !quiet {
-                say!("taking up the rows of {}", tmp.display());
-            }
-        }
-    }
-    let mut out: Box<dyn Write + Send> = match &a.output {
-        None => Box::new(std::io::stdout()),
-        Some(path) if a.resume && path.exists() => {
-            let point = resume_point(path, &table.header(), &frame_keys)?;
-            let mut file = std::fs::OpenOptions::new()
-                .read(true)
-                .write(true)
-                .open(path)
-                .with_context(|| format!("opening {}", path.display()))?;
-            match point {
-                Some((len, step)) => {
-                    // Drop whatever follows the last complete frame, then append.
-                    file.set_len(len)
-                        .with_context(|| format!("truncating {}", path.display()))?;
-                    file.seek(std::io::SeekFrom::End(0))?;
-                    opts.after = Some(step);
-                    opts.header = false;
-                    if !quiet {
-                        say!("resuming {} after timestep {step}", path.display());
-                    }
-                }
-                None => file.set_len(0)?,
-            }
-            Box::new(file)
-        }
-        // Following, rows go straight into the file; a device, a pipe or a symlink is written
-        // as it is (renaming over it would replace it).
-        Some(path) if a.follow || !is_regular(path) => Box::new(
-            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
-        ),
-        Some(path) => {
-            let tmp = partial_path(path);
-            let file = std::fs::File::create(&tmp)
-                .with_context(|| format!("creating {}", tmp.display()))?;
-            rename = Some((tmp, path.clone()));
-            Box::new(file)
-        }
-    };
-    let mut out = std::io::BufWriter::new(&mut out);
+    let mut output = open_output(a, &table, &frame_keys, &mut opts)?;
+    let mut out = std::io::BufWriter::new(&mut output.writer);
     let result: Result<RunSummary> = if a.follow {
         follow(a, scene, &mut opts, &pool, &on_event, &mut out)
     } else {
@@ -579,12 +364,8 @@ fn execute(
             .map_err(Into::into)
     };
     drop(out);
-    if let Some((tmp, path)) = rename {
-        finish_partial(&tmp, &path, result.is_ok())?;
-    }
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    output.finish(result.is_ok())?;
+    events.finish();
     repeats();
     let summary = result?;
     if !quiet {
@@ -593,6 +374,149 @@ fn execute(
         }
     }
     outcome(summary, quiet)
+}
+
+/// Where the rows go (`output.rs`): stdout, `FILE` through `FILE.partial`, or with
+/// `--resume` the earlier `FILE` kept up to its last complete frame (`opts` then skips the
+/// frames it has and writes no header).
+fn open_output(
+    a: &RunArgs,
+    table: &Table,
+    frame_keys: &[Vec<String>],
+    opts: &mut RunOptions,
+) -> Result<Output> {
+    let quiet = a.quiet;
+    Ok(match &a.output {
+        Some(path) if a.resume => {
+            if take_up_partial(path)? && !quiet {
+                say!("taking up the rows of {}", partial_path(path).display());
+            }
+            if path.exists() {
+                let point = resume_point(path, &table.header(), frame_keys)?;
+                if let Some(p) = point {
+                    opts.after = Some(p.timestep);
+                    opts.header = false;
+                    if !quiet {
+                        say!("resuming {} after timestep {}", path.display(), p.timestep);
+                    }
+                }
+                Output::append(path, point.map(|p| p.len_bytes))?
+            } else {
+                Output::create(Some(path), a.follow)?
+            }
+        }
+        path => Output::create(path.as_deref(), a.follow)?,
+    })
+}
+
+/// A flag that the first Ctrl-C sets (the run finishes the frames in flight, writes them and
+/// stops); a second Ctrl-C exits at once.
+fn ctrl_c_flag() -> Arc<AtomicBool> {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = interrupt.clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(i32::from(EXIT_INTERRUPTED));
+        }
+    });
+    interrupt
+}
+
+/// What the user sees of a run's events on stderr: a spinner (only when stderr is a
+/// terminal and the rows do not go to the same one), warnings said once, frame errors said
+/// once per kind with the repeats counted at the end.
+struct Events {
+    bar: Option<ProgressBar>,
+    quiet: bool,
+    following: bool,
+    /// Frame errors already said, by their text without file names and numbers (a layout
+    /// mistake gives the same error on every frame): how many more frames had each.
+    said: std::sync::Mutex<Vec<(String, usize)>>,
+    /// Warnings already said (following a run reads a file again on every poll).
+    warned: std::sync::Mutex<std::collections::HashSet<String>>,
+}
+
+impl Events {
+    fn new(a: &RunArgs) -> Events {
+        // No spinner when the rows go to the same terminal: they would land on its line.
+        let rows_on_terminal = a.output.is_none() && std::io::stdout().is_terminal();
+        let bar = if !a.quiet && std::io::stderr().is_terminal() && !rows_on_terminal {
+            let b = ProgressBar::new_spinner();
+            b.set_style(
+                ProgressStyle::with_template("{spinner} {pos} frames, {per_sec}, {elapsed} {msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+            );
+            Some(b)
+        } else {
+            None
+        };
+        Events {
+            bar,
+            quiet: a.quiet,
+            following: a.follow,
+            said: Default::default(),
+            warned: Default::default(),
+        }
+    }
+
+    fn say(&self, line: String) {
+        match &self.bar {
+            Some(b) => b.println(line),
+            None => say!("{line}"),
+        }
+    }
+
+    fn handle(&self, ev: RunEvent) {
+        match ev {
+            RunEvent::Row { timestep } => {
+                if let Some(b) = &self.bar {
+                    b.inc(1);
+                    b.set_message(format!("timestep {timestep}"));
+                }
+            }
+            // Following a run, the frame being written is skipped on every poll: not news.
+            RunEvent::SkippedLast(_) if self.following => {}
+            RunEvent::Warning(w) | RunEvent::SkippedLast(w) => {
+                // Following a run reads a file again on every poll: its notes (frames a
+                // restart left out) are said once.
+                let new = self
+                    .warned
+                    .lock()
+                    .map_or(true, |mut seen| seen.insert(w.clone()));
+                if !self.quiet && new {
+                    self.say(format!("warning: {w}"));
+                }
+            }
+            // Never hidden: an error row without its reason is a silent failure. Said once
+            // per kind, the repeats counted at the end.
+            RunEvent::FrameError(w) => {
+                let key = error_kind(&w);
+                if let Ok(mut said) = self.said.lock() {
+                    if let Some(e) = said.iter_mut().find(|e| e.0 == key) {
+                        e.1 += 1;
+                        return;
+                    }
+                    said.push((key, 0));
+                }
+                self.say(format!("error: {w}"));
+            }
+        }
+    }
+
+    /// How many more frames had each error already said.
+    fn repeats(&self) {
+        if let Ok(said) = self.said.lock() {
+            for (_, more) in said.iter().filter(|e| e.1 > 0) {
+                say!("error: … the same error in {more} more frame(s)");
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
 }
 
 /// An error message without its file name and with every number as `#`: the same mistake in
@@ -633,6 +557,8 @@ fn follow(
     let mut last_new = std::time::Instant::now();
     let mut waiting: Option<String> = None;
     loop {
+        // Seen before this read, so every frame written before the file appeared is read.
+        let last_read = a.until_file.as_ref().is_some_and(|f| f.exists());
         // Files appear as the simulation writes them: look again every time.
         match resolve_inputs_list(&a.dumps, scene) {
             Ok(inputs) => {
@@ -656,6 +582,14 @@ fn follow(
             Err(e) => return Err(e.into()),
         }
         out.flush()?;
+        if last_read {
+            if total.rows == 0
+                && let Some(m) = waiting
+            {
+                anyhow::bail!("no dump appeared before --until-file existed: {m}");
+            }
+            return Ok(total);
+        }
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs_f64(a.poll);
         while std::time::Instant::now() < deadline {
             if stopped() {
@@ -796,20 +730,10 @@ fn mpi_execute(
     let header = format!("{}\n", table.header().join(","));
     let buf = Arc::new(std::sync::Mutex::new(Vec::<u8>::new()));
     let (tx, rx) = std::sync::mpsc::channel::<crate::mpi_run::Chunk>();
-    let mut rename = None;
-    let mut out: Box<dyn Write> = match (&a.output, world.rank) {
-        (_, r) if r != 0 => Box::new(std::io::sink()),
-        (None, _) => Box::new(std::io::stdout()),
-        (Some(path), _) if !is_regular(path) => Box::new(
-            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?,
-        ),
-        (Some(path), _) => {
-            let tmp = partial_path(path);
-            let f = std::fs::File::create(&tmp)
-                .with_context(|| format!("creating {}", tmp.display()))?;
-            rename = Some((tmp, path.clone()));
-            Box::new(f)
-        }
+    let mut output = if world.rank == 0 {
+        Output::create(a.output.as_deref(), false)?
+    } else {
+        Output::sink()
     };
     let opts = &*opts;
     let mut result: Option<Result<RunSummary>> = None;
@@ -842,12 +766,9 @@ fn mpi_execute(
             result = Some(r);
             status
         };
-        world.stream(rx, finish, header.as_bytes(), &mut out)
+        world.stream(rx, finish, header.as_bytes(), &mut output.writer)
     });
-    drop(out);
-    if let Some((tmp, path)) = rename {
-        finish_partial(&tmp, &path, others.is_ok())?;
-    }
+    output.finish(others.is_ok())?;
     let others = others?;
     let mut summary = result.unwrap_or_else(|| Err(anyhow::anyhow!("the run did not finish")))?;
     if world.rank == 0 && !others.ok {
@@ -866,32 +787,4 @@ fn mpi_execute(
         }
     }
     outcome(summary, quiet || world.rank != 0)
-}
-
-/// `FILE.partial`.
-fn partial_path(path: &Path) -> PathBuf {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    PathBuf::from(tmp)
-}
-
-/// Whether `path` is a regular file or does not exist (not a device, pipe or symlink).
-fn is_regular(path: &Path) -> bool {
-    std::fs::symlink_metadata(path).map_or(true, |m| m.file_type().is_file())
-}
-
-/// Moves the finished rows of `tmp` to `path`: a valid CSV of the finished frames, whatever
-/// happened — except when a failed run wrote no row, which leaves an earlier `path` alone.
-fn finish_partial(tmp: &Path, path: &Path, ok: bool) -> Result<()> {
-    if !ok {
-        let rows = std::fs::File::open(tmp)
-            .map(|f| std::io::BufReader::new(f).lines().take(2).count())
-            .unwrap_or(0);
-        if rows <= 1 {
-            let _ = std::fs::remove_file(tmp);
-            return Ok(());
-        }
-    }
-    std::fs::rename(tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }

@@ -98,10 +98,11 @@ impl SkipCounts {
     }
 
     fn count(&mut self, status: Option<&str>) {
-        match status {
-            Some("open") => self.open += 1,
-            Some("inaccurate") => self.inaccurate += 1,
-            Some("error") => self.error += 1,
+        use rca_schema::Status;
+        match status.and_then(Status::from_word) {
+            Some(Status::Open) => self.open += 1,
+            Some(Status::Inaccurate) => self.inaccurate += 1,
+            Some(Status::Error) => self.error += 1,
             _ => self.other += 1,
         }
     }
@@ -132,6 +133,7 @@ impl PlotReport {
                 for (n, what) in [
                     (s.open, "open"),
                     (s.inaccurate, "inaccurate"),
+                    (s.error, "error"),
                     (s.other, "other"),
                 ] {
                     if n > 0 {
