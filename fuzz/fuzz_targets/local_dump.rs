@@ -25,7 +25,7 @@ fuzz_target!(|data: &[u8]| {
             Some(l)
         }
         Err(m) => {
-            assert!(!m.is_empty());
+            assert!(!m.to_string().is_empty());
             None
         }
     };

@@ -61,7 +61,7 @@ fuzz_target!(|data: &[u8]| {
                         Scene::parse_with(&text, path, &sweep.key, v).map_err(|e| e.to_string());
                 }
             }
-            Err(m) => assert!(!m.is_empty()),
+            Err(m) => assert!(!m.to_string().is_empty()),
         }
     }
     for (source, kw, default) in [

@@ -242,3 +242,46 @@ pub fn dense_solve(mut a: Vec<Vec<f64>>) -> Vec<f64> {
     }
     v
 }
+
+/// A small deterministic generator (SplitMix64) in [0, 1), so the tests need no RNG crate.
+pub struct Mix(pub u64);
+
+impl Mix {
+    pub fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `n[0] × n[1] × n[2]` spheres on a 20 mm lattice from z = 10 mm, each centre jittered by
+/// up to ±1 mm, radii 9.6–12 mm, three quarters of type 1 (the rest type 2); ids
+/// `1 + id_step · k` in lattice order (x slowest, z fastest).
+pub fn jittered_lattice(n: [usize; 3], seed: u64, id_step: u64) -> Vec<P> {
+    let mut rng = Mix(seed);
+    let spacing = 0.02;
+    let mut parts = Vec::new();
+    for i in 0..n[0] {
+        for j in 0..n[1] {
+            for k in 0..n[2] {
+                let jit = |rng: &mut Mix| (rng.next() - 0.5) * 0.002;
+                let pos = [
+                    i as f64 * spacing + jit(&mut rng),
+                    j as f64 * spacing + jit(&mut rng),
+                    0.01 + k as f64 * spacing + jit(&mut rng),
+                ];
+                let r = 0.0096 + 0.0024 * rng.next();
+                let kind = if rng.next() < 0.75 { 1 } else { 2 };
+                parts.push(P {
+                    id: 1 + parts.len() as u64 * id_step,
+                    kind,
+                    pos,
+                    r,
+                });
+            }
+        }
+    }
+    parts
+}

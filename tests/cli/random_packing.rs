@@ -4,19 +4,6 @@
 
 use crate::common::*;
 
-/// A small deterministic generator (SplitMix64), so the test needs no RNG crate.
-struct Mix(u64);
-
-impl Mix {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// R between the planes z = z0 (V = 1) and z = z1 (V = 0), computed densely; `period` gives
 /// the box lengths along x and y when those are periodic.
 fn dense_reference(
@@ -105,30 +92,7 @@ fn dense_reference(
 
 /// 5 × 5 × 8 jittered spheres on a 20 mm lattice, three quarters conductive.
 fn packing(seed: u64) -> Vec<P> {
-    let mut rng = Mix(seed);
-    let spacing = 0.02;
-    let mut parts = Vec::new();
-    for i in 0..5 {
-        for j in 0..5 {
-            for k in 0..8 {
-                let jit = |rng: &mut Mix| (rng.next() - 0.5) * 0.002;
-                let pos = [
-                    i as f64 * spacing + jit(&mut rng),
-                    j as f64 * spacing + jit(&mut rng),
-                    0.01 + k as f64 * spacing + jit(&mut rng),
-                ];
-                let r = 0.0096 + 0.0024 * rng.next();
-                let kind = if rng.next() < 0.75 { 1 } else { 2 };
-                parts.push(P {
-                    id: 1 + parts.len() as u64 * 3,
-                    kind,
-                    pos,
-                    r,
-                });
-            }
-        }
-    }
-    parts
+    jittered_lattice([5, 5, 8], seed, 3)
 }
 
 /// rca's row for the packing between planes `z0` and `z1`, against the dense reference.

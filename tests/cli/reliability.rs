@@ -187,6 +187,14 @@ fn next_line(rx: &Receiver<String>) -> String {
         .expect("no output line within 20 s")
 }
 
+/// The top plane of the two-sphere column, m.
+const TWO_SPHERE_TOP: f64 = 4.0 * 0.01 - 2.0 * 2e-4 - 1e-4;
+
+/// A scratch directory with the column's scene (planes `bottom` and `top`) and `frames`.
+fn two_sphere_dir(frames: &[String]) -> tempfile::TempDir {
+    scratch(&plane_scene(ONE_MATERIAL, 0.0, TWO_SPHERE_TOP, ""), frames)
+}
+
 fn two_sphere_frame(step: u64, lift: f64) -> String {
     let r = 0.01;
     atoms_frame(
@@ -210,12 +218,7 @@ fn two_sphere_frame(step: u64, lift: f64) -> String {
 
 #[test]
 fn follow_reads_frames_as_they_come_and_ctrl_c_leaves_a_valid_csv() {
-    let r = 0.01;
-    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
-    let dir = scratch(
-        &plane_scene(ONE_MATERIAL, 0.0, top, ""),
-        &[two_sphere_frame(0, 0.0)],
-    );
+    let dir = two_sphere_dir(&[two_sphere_frame(0, 0.0)]);
     let d = dir.path().to_str().unwrap();
     let (mut child, rx) = spawn(&[
         "process",
@@ -293,12 +296,7 @@ fn wait_for_lines(path: &std::path::Path, lines: usize) {
 fn follow_until_file_into_a_file() {
     // Rows reach the file while the run goes on; the job script's "done" file ends it after
     // one last read, so the frame written just before it is in, whatever the machine's load.
-    let r = 0.01;
-    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
-    let dir = scratch(
-        &plane_scene(ONE_MATERIAL, 0.0, top, ""),
-        &[two_sphere_frame(0, 0.0)],
-    );
+    let dir = two_sphere_dir(&[two_sphere_frame(0, 0.0)]);
     let d = dir.path().to_str().unwrap();
     let out = dir.path().join("live.csv");
     let done = dir.path().join("done");
@@ -338,12 +336,7 @@ fn follow_until_file_into_a_file() {
 #[test]
 fn follow_idle_exit_ends_a_run_that_has_stopped() {
     // Every frame is there from the start: nothing can arrive late, whatever the load.
-    let r = 0.01;
-    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
-    let dir = scratch(
-        &plane_scene(ONE_MATERIAL, 0.0, top, ""),
-        &[two_sphere_frame(0, 0.0), two_sphere_frame(5, 1e-5)],
-    );
+    let dir = two_sphere_dir(&[two_sphere_frame(0, 0.0), two_sphere_frame(5, 1e-5)]);
     let r = run(&[
         "process",
         dir.path().to_str().unwrap(),
@@ -367,12 +360,7 @@ fn follow_idle_exit_ends_a_run_that_has_stopped() {
 fn follow_warns_about_an_untouched_surface_once_over_all_polls() {
     // A settling bed, as a furnace run's first dump: the top plane is touched only from the
     // second frame on, which arrives on a later poll. Said once at the end, over both frames.
-    let r = 0.01;
-    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
-    let dir = scratch(
-        &plane_scene(ONE_MATERIAL, 0.0, top, ""),
-        &[two_sphere_frame(0, 3e-4)],
-    );
+    let dir = two_sphere_dir(&[two_sphere_frame(0, 3e-4)]);
     let d = dir.path().to_str().unwrap();
     let out = dir.path().join("live.csv");
     let done_file = dir.path().join("done");
@@ -544,10 +532,9 @@ fn vtk_collections_list_every_frame_after_a_resume() {
 #[test]
 fn follow_waits_for_the_first_dump() {
     // Started before the simulation has written anything (tutorial §8): rca waits, reads the
-    // dumps when they come, and ends after --idle-exit; with nothing ever written it says so.
-    let r = 0.01;
-    let top = 4.0 * r - 2.0 * 2e-4 - 1e-4;
-    let scene = plane_scene(ONE_MATERIAL, 0.0, top, "")
+    // dumps when they come, and ends when told (--until-file) or after --idle-exit; with
+    // nothing ever written it says so.
+    let scene = plane_scene(ONE_MATERIAL, 0.0, TWO_SPHERE_TOP, "")
         .replace("[dump]\n", "[dump]\natoms = [\"atoms_*.liggghts\"]\n");
     let dir = scratch(&scene, &[]);
     let d = dir.path().to_str().unwrap();

@@ -8,46 +8,12 @@ use std::fmt::Write as _;
 
 use crate::common::*;
 
-/// A reproducible stream in [0, 1) (splitmix64).
-struct Mix(u64);
-impl Mix {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 const N: [usize; 3] = [36, 36, 30];
 const SPACING: f64 = 0.02;
 
 /// The jittered lattice (index `(i, j, k)` ↦ particle), three quarters conductive.
 fn bed() -> Vec<P> {
-    let mut rng = Mix(7);
-    let mut parts = Vec::new();
-    for i in 0..N[0] {
-        for j in 0..N[1] {
-            for k in 0..N[2] {
-                let mut jit = || (rng.next() - 0.5) * 0.002;
-                let pos = [
-                    i as f64 * SPACING + jit(),
-                    j as f64 * SPACING + jit(),
-                    0.01 + k as f64 * SPACING + jit(),
-                ];
-                let r = 0.0096 + 0.0024 * rng.next();
-                let kind = if rng.next() < 0.75 { 1 } else { 2 };
-                parts.push(P {
-                    id: 1 + parts.len() as u64 * 2,
-                    kind,
-                    pos,
-                    r,
-                });
-            }
-        }
-    }
-    parts
+    jittered_lattice(N, 7, 2)
 }
 
 /// The touching pairs of the lattice (neighbours differ by at most one index: the largest

@@ -9,7 +9,6 @@
 //! numbers are hashes of (seed, step, id)).
 
 pub mod cells;
-pub mod cli;
 pub mod consume;
 pub mod contact;
 pub mod engine;

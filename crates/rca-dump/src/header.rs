@@ -151,49 +151,93 @@ pub(crate) fn parse_header(
     path: &Path,
     first_line: usize,
 ) -> Result<Header, DumpError> {
-    let mut lines = Lines { bytes, pos: 0 };
-    let mut n = 0usize;
-    let mut next = |what: &str| -> Result<(&[u8], usize), DumpError> {
-        let l = lines
+    let mut lines = HeaderLines {
+        lines: Lines { bytes, pos: 0 },
+        path,
+        first_line,
+        n: 0,
+    };
+    let timestep = read_timestep(&mut lines)?;
+    let (label, kind) = read_label_and_kind(&mut lines)?;
+    let n_rows = read_row_count(&mut lines)?;
+    let box_bounds = read_box_bounds(&mut lines)?;
+    let columns = read_columns(&mut lines, kind)?;
+    Ok(Header {
+        timestep,
+        label,
+        kind,
+        n_rows,
+        box_bounds,
+        columns,
+        data_offset: lines.lines.pos,
+        header_lines: lines.n,
+    })
+}
+
+/// The lines of a frame header, numbered for error messages.
+struct HeaderLines<'a, 'p> {
+    lines: Lines<'a>,
+    path: &'p Path,
+    /// Line number of the first line.
+    first_line: usize,
+    /// Lines read so far.
+    n: usize,
+}
+
+impl<'a> HeaderLines<'a, '_> {
+    /// The next line and its line number; past the last one, a truncated header that
+    /// expected `what` there.
+    fn next(&mut self, what: &str) -> Result<(&'a [u8], usize), DumpError> {
+        let l = self
+            .lines
             .next_line()
             .ok_or_else(|| DumpError::TruncatedHeader {
-                path: path.to_path_buf(),
-                line: first_line + n,
+                path: self.path.to_path_buf(),
+                line: self.first_line + self.n,
                 expected: what.to_string(),
             })?;
-        n += 1;
-        Ok((l, first_line + n - 1))
-    };
-    let err = |line: usize, expected: &str, got: &[u8]| {
+        self.n += 1;
+        Ok((l, self.first_line + self.n - 1))
+    }
+
+    /// The error of line `line`, which is `got` where `expected` should be.
+    fn err(&self, line: usize, expected: &str, got: &[u8]) -> DumpError {
         DumpError::syntax(
-            path,
+            self.path,
             line,
             format!("expected {expected}, found {:?}", lossy(got)),
         )
-    };
-
-    let (l, ln) = next("ITEM: TIMESTEP")?;
-    if l.trim_ascii_end() != b"ITEM: TIMESTEP" {
-        return Err(err(ln, "`ITEM: TIMESTEP`", l));
     }
-    let (l, ln) = next("the timestep")?;
-    let timestep = int_line(l)
-        .map(|(_, v)| v)
-        .map_err(|_| err(ln, "a timestep (integer)", l))?;
+}
 
-    let (mut l, mut ln) = next("ITEM: NUMBER OF …")?;
+/// `ITEM: TIMESTEP` and the timestep on the next line.
+fn read_timestep(lines: &mut HeaderLines) -> Result<u64, DumpError> {
+    let (l, ln) = lines.next("ITEM: TIMESTEP")?;
+    if l.trim_ascii_end() != b"ITEM: TIMESTEP" {
+        return Err(lines.err(ln, "`ITEM: TIMESTEP`", l));
+    }
+    let (l, ln) = lines.next("the timestep")?;
+    int_line(l)
+        .map(|(_, v)| v)
+        .map_err(|_| lines.err(ln, "a timestep (integer)", l))
+}
+
+/// The optional `ITEM: LABEL` and its text, then `ITEM: NUMBER OF …`, whose `ATOMS` means a
+/// dump of atoms and anything else (`ENTRIES`, a label) a dump local.
+fn read_label_and_kind(lines: &mut HeaderLines) -> Result<(Option<String>, DumpKind), DumpError> {
+    let (mut l, mut ln) = lines.next("ITEM: NUMBER OF …")?;
     let mut label = None;
     if l.trim_ascii_end() == b"ITEM: LABEL" {
-        let (t, _) = next("the label")?;
+        let (t, _) = lines.next("the label")?;
         label = Some(lossy(t.trim_ascii()));
-        (l, ln) = next("ITEM: NUMBER OF …")?;
+        (l, ln) = lines.next("ITEM: NUMBER OF …")?;
     }
     let count_what: Res<'_, &[u8]> =
         preceded(tag(&b"ITEM: NUMBER OF "[..]), take_till(|c| c == b'\r')).parse(l);
     let count_what = match count_what {
         Ok((_, w)) => w.trim_ascii(),
         Err(_) => {
-            return Err(err(
+            return Err(lines.err(
                 ln,
                 "`ITEM: NUMBER OF ATOMS` or `ITEM: NUMBER OF ENTRIES`",
                 l,
@@ -205,21 +249,29 @@ pub(crate) fn parse_header(
     } else {
         DumpKind::Local
     };
-    let (l, ln) = next("the number of rows")?;
+    Ok((label, kind))
+}
+
+/// The number of rows, on the line after `ITEM: NUMBER OF …`.
+fn read_row_count(lines: &mut HeaderLines) -> Result<usize, DumpError> {
+    let (l, ln) = lines.next("the number of rows")?;
     let n_rows = int_line(l)
         .map(|(_, v)| v)
-        .map_err(|_| err(ln, "a row count (integer)", l))?;
-    let n_rows =
-        usize::try_from(n_rows).map_err(|_| err(ln, "a row count that fits in memory", l))?;
+        .map_err(|_| lines.err(ln, "a row count (integer)", l))?;
+    usize::try_from(n_rows).map_err(|_| lines.err(ln, "a row count that fits in memory", l))
+}
 
-    let (l, ln) = next("ITEM: BOX BOUNDS")?;
+/// `ITEM: BOX BOUNDS` with its boundary flags (after `xy xz yz` when the box is triclinic),
+/// then one line per axis: `lo hi`, or `lo hi tilt` in a triclinic box.
+fn read_box_bounds(lines: &mut HeaderLines) -> Result<BoxBounds, DumpError> {
+    let (l, ln) = lines.next("ITEM: BOX BOUNDS")?;
     let flags: Res<'_, Vec<&[u8]>> =
         preceded(tag(&b"ITEM: BOX BOUNDS"[..]), preceded(space0, opt(words)))
             .map(|w| w.unwrap_or_default())
             .parse(l);
     let mut flags: Vec<String> = match flags {
         Ok((_, w)) => w.into_iter().filter(|w| !w.is_empty()).map(lossy).collect(),
-        Err(_) => return Err(err(ln, "`ITEM: BOX BOUNDS …`", l)),
+        Err(_) => return Err(lines.err(ln, "`ITEM: BOX BOUNDS …`", l)),
     };
     let triclinic = flags.first().map(|f| f == "xy").unwrap_or(false);
     if triclinic {
@@ -228,52 +280,45 @@ pub(crate) fn parse_header(
     let mut bounds = [[0.0; 2]; 3];
     let mut tilt = [0.0; 3];
     for axis in 0..3 {
-        let (l, ln) = next("box bounds")?;
+        let (l, ln) = lines.next("box bounds")?;
         let v = floats_line(l)
             .map(|(_, v)| v)
-            .map_err(|_| err(ln, "box bounds `lo hi`", l))?;
+            .map_err(|_| lines.err(ln, "box bounds `lo hi`", l))?;
         let want = if triclinic { 3 } else { 2 };
         if v.len() != want {
-            return Err(err(ln, &format!("{want} numbers of box bounds"), l));
+            return Err(lines.err(ln, &format!("{want} numbers of box bounds"), l));
         }
         bounds[axis] = [v[0], v[1]];
         if triclinic {
             tilt[axis] = v[2];
         }
     }
+    Ok(BoxBounds {
+        flags,
+        bounds,
+        tilt: triclinic.then_some(tilt),
+    })
+}
 
-    let (l, ln) = next("ITEM: ATOMS … or ITEM: ENTRIES …")?;
+/// The column names after `ITEM: ATOMS` (a dump of atoms) or `ITEM: ENTRIES` (a dump local,
+/// which may name the item otherwise).
+fn read_columns(lines: &mut HeaderLines, kind: DumpKind) -> Result<Vec<String>, DumpError> {
+    let (l, ln) = lines.next("ITEM: ATOMS … or ITEM: ENTRIES …")?;
     let cols: Res<'_, (&[u8], Vec<&[u8]>)> =
         preceded(tag(&b"ITEM: "[..]), (terminated(token, space1), words)).parse(l);
-    let columns: Vec<String> = match cols {
+    match cols {
         Ok((_, (item, w))) => {
             if kind == DumpKind::Atoms && item != b"ATOMS" {
-                return Err(err(ln, "`ITEM: ATOMS` followed by column names", l));
+                return Err(lines.err(ln, "`ITEM: ATOMS` followed by column names", l));
             }
-            w.into_iter().filter(|w| !w.is_empty()).map(lossy).collect()
+            Ok(w.into_iter().filter(|w| !w.is_empty()).map(lossy).collect())
         }
-        Err(_) => {
-            return Err(err(
-                ln,
-                "`ITEM: ATOMS` or `ITEM: ENTRIES` followed by column names",
-                l,
-            ));
-        }
-    };
-    Ok(Header {
-        timestep,
-        label,
-        kind,
-        n_rows,
-        box_bounds: BoxBounds {
-            flags,
-            bounds,
-            tilt: triclinic.then_some(tilt),
-        },
-        columns,
-        data_offset: lines.pos,
-        header_lines: n,
-    })
+        Err(_) => Err(lines.err(
+            ln,
+            "`ITEM: ATOMS` or `ITEM: ENTRIES` followed by column names",
+            l,
+        )),
+    }
 }
 
 #[cfg(test)]

@@ -619,79 +619,23 @@ struct LocalRows {
     pos: Option<Vec<[f64; 6]>>,
 }
 
+/// The rows of a local dump frame laid out as `layout` (or as the part of it the header's
+/// `c_ID[n]` names select): the two ids, the overlap when the layout has it, and the six
+/// positions when it has them and `want_pos`.
 fn parse_local(
     raw: &RawFrame,
     layout: &LocalLayout,
     want_pos: bool,
 ) -> Result<LocalRows, DumpError> {
     let h = header_of(raw, DumpKind::Local)?;
-    // A dump of some of the compute's columns (`c_ID[n]` names in the header) in any order.
-    let selected;
-    let what = match layout.source {
-        LocalSource::Pair => "pair_keywords",
-        LocalSource::Wall => "wall_keywords",
-    };
-    let layout = match crate::layout::compute_columns(&h.columns) {
-        Some(cols) if cols.iter().any(|&c| c >= layout.width) => {
-            return Err(DumpError::syntax(
-                &raw.path,
-                raw.first_line + h.header_lines - 1,
-                format!(
-                    "the dump names compute column {} but the scene's {what} give {} columns; list the keywords the deck passed to the compute",
-                    cols.iter().max().map_or(0, |c| c + 1),
-                    layout.width
-                ),
-            ));
-        }
-        Some(cols) if cols.iter().copied().ne(0..layout.width) => {
-            selected = layout.select(&cols).map_err(|e| {
-                DumpError::syntax(
-                    &raw.path,
-                    raw.first_line + h.header_lines - 1,
-                    e.to_string(),
-                )
-            })?;
-            &selected
-        }
-        _ => layout,
-    };
-    if h.columns.len() != layout.width {
-        return Err(DumpError::syntax(
-            &raw.path,
-            raw.first_line + h.header_lines - 1,
-            format!(
-                "the dump has {} columns but the scene's {what} give {}; list the keywords the deck passed to the compute",
-                h.columns.len(),
-                layout.width
-            ),
-        ));
-    }
+    let selected = select_columns(raw, &h, layout)?;
+    let layout = selected.as_ref().unwrap_or(layout);
+    check_column_count(raw, &h, layout)?;
     let want_delta = layout.delta.is_some();
     let want_pos = want_pos && layout.pos.is_some();
-    let pos_base = layout.pos.map(|c| {
-        if layout.source == LocalSource::Wall {
-            c - 3
-        } else {
-            c
-        }
-    });
-    // The fast path's plan: the two ids as integers, the overlap as float 0 and the six
-    // positions as floats 1–6, when asked for.
-    let mut needed: Vec<(usize, Column)> = vec![
-        (layout.ids[0], Column::Int(0)),
-        (layout.ids[1], Column::Int(1)),
-    ];
-    if let (Some(c), true) = (layout.delta, want_delta) {
-        needed.push((c, Column::Float(0)));
-    }
-    if let (Some(base), true) = (pos_base, want_pos) {
-        needed.extend((0..6).map(|k| (base + k, Column::Float(1 + k))));
-    }
-    let mut plan = vec![Column::Skip; needed.iter().map(|n| n.0 + 1).max().unwrap_or(0)];
-    for &(c, role) in &needed {
-        plan[c] = role;
-    }
-    let distinct = plan.iter().filter(|c| **c != Column::Skip).count() == needed.len();
+    let pos_base = pos_block(layout);
+    let (plan, distinct) = local_plan(layout, want_delta, want_pos, pos_base);
+    // One plain row, converted; `None` sends the row to the full checks.
     let row = |line: &[u8]| {
         if !distinct {
             return None;
@@ -715,45 +659,143 @@ fn parse_local(
         delta: want_delta.then(|| Vec::with_capacity(n)),
         pos: want_pos.then(|| Vec::with_capacity(n)),
     };
-    for_rows(
-        raw,
-        &h,
-        layout.width,
-        &mut rows,
-        fast,
-        |rows, _, line, t| {
-            for k in 0..2 {
-                let tok = t[layout.ids[k]];
-                let v = parse_id(tok).map_err(|e| {
-                    DumpError::syntax(
-                        &raw.path,
-                        line,
-                        format!(
-                            "column {}: {}, found {:?}",
-                            layout.ids[k] + 1,
-                            e.explain(),
-                            String::from_utf8_lossy(tok)
-                        ),
-                    )
-                })?;
-                rows.ids[k].push(v);
-            }
-            if let (Some(d), Some(c)) = (rows.delta.as_mut(), layout.delta) {
-                d.push(parse_f64(t[c]).ok_or_else(|| bad_number(raw, line, "delta", t[c]))?);
-            }
-            if let (Some(p), Some(base)) = (rows.pos.as_mut(), pos_base) {
-                let mut v = [0.0; 6];
-                for k in 0..6 {
-                    v[k] = parse_f64(t[base + k])
-                        .ok_or_else(|| bad_number(raw, line, "a position", t[base + k]))?;
-                }
-                p.push(v);
-            }
-            Ok(())
-        },
-    )?;
+    parse_local_rows(raw, &h, layout, pos_base, &mut rows, &fast)?;
     let LocalCols { ids, delta, pos } = rows;
     Ok(LocalRows { h, ids, delta, pos })
+}
+
+/// The scene's setting that gives a compute's keywords (for error messages).
+fn keywords_setting(source: LocalSource) -> &'static str {
+    match source {
+        LocalSource::Pair => "pair_keywords",
+        LocalSource::Wall => "wall_keywords",
+    }
+}
+
+/// The layout of a dump of some of the compute's columns (`c_ID[n]` names in the header) in
+/// any order; `None` when the header names all of them in order, or not by `c_ID[n]`.
+fn select_columns(
+    raw: &RawFrame,
+    h: &Header,
+    layout: &LocalLayout,
+) -> Result<Option<LocalLayout>, DumpError> {
+    let header_line = raw.first_line + h.header_lines - 1;
+    match crate::layout::compute_columns(&h.columns) {
+        Some(cols) if cols.iter().any(|&c| c >= layout.width) => Err(DumpError::syntax(
+            &raw.path,
+            header_line,
+            format!(
+                "the dump names compute column {} but the scene's {} give {} columns; list the keywords the deck passed to the compute",
+                cols.iter().max().map_or(0, |c| c + 1),
+                keywords_setting(layout.source),
+                layout.width
+            ),
+        )),
+        Some(cols) if cols.iter().copied().ne(0..layout.width) => layout
+            .select(&cols)
+            .map(Some)
+            .map_err(|e| DumpError::syntax(&raw.path, header_line, e.to_string())),
+        _ => Ok(None),
+    }
+}
+
+/// Checks that the header has as many columns as `layout`.
+fn check_column_count(raw: &RawFrame, h: &Header, layout: &LocalLayout) -> Result<(), DumpError> {
+    if h.columns.len() != layout.width {
+        return Err(DumpError::syntax(
+            &raw.path,
+            raw.first_line + h.header_lines - 1,
+            format!(
+                "the dump has {} columns but the scene's {} give {}; list the keywords the deck passed to the compute",
+                h.columns.len(),
+                keywords_setting(layout.source),
+                layout.width
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The first of the six position columns: the layout's `pos` for a pair compute; three
+/// columns before it for a wall compute (whose `pos` is the particle centre, after the
+/// contact point).
+fn pos_block(layout: &LocalLayout) -> Option<usize> {
+    layout.pos.map(|c| {
+        if layout.source == LocalSource::Wall {
+            c - 3
+        } else {
+            c
+        }
+    })
+}
+
+/// The fast path's plan for a local dump: the two ids as integers, the overlap as float 0
+/// and the six positions from `pos_base` as floats 1–6, when asked for; and whether every
+/// column has at most one role (if not, every row takes the slow path).
+fn local_plan(
+    layout: &LocalLayout,
+    want_delta: bool,
+    want_pos: bool,
+    pos_base: Option<usize>,
+) -> (Vec<Column>, bool) {
+    let mut needed: Vec<(usize, Column)> = vec![
+        (layout.ids[0], Column::Int(0)),
+        (layout.ids[1], Column::Int(1)),
+    ];
+    if let (Some(c), true) = (layout.delta, want_delta) {
+        needed.push((c, Column::Float(0)));
+    }
+    if let (Some(base), true) = (pos_base, want_pos) {
+        needed.extend((0..6).map(|k| (base + k, Column::Float(1 + k))));
+    }
+    let mut plan = vec![Column::Skip; needed.iter().map(|n| n.0 + 1).max().unwrap_or(0)];
+    for &(c, role) in &needed {
+        plan[c] = role;
+    }
+    let distinct = plan.iter().filter(|c| **c != Column::Skip).count() == needed.len();
+    (plan, distinct)
+}
+
+/// The sequential parse of a local frame's rows into `rows` (whose overlap and positions are
+/// `Some` when wanted): the fast path, and the full checks for the rows it declines.
+fn parse_local_rows(
+    raw: &RawFrame,
+    h: &Header,
+    layout: &LocalLayout,
+    pos_base: Option<usize>,
+    rows: &mut LocalCols,
+    fast: &impl Fn(&mut LocalCols, &[u8]) -> bool,
+) -> Result<(), DumpError> {
+    for_rows(raw, h, layout.width, rows, fast, |rows, _, line, t| {
+        for k in 0..2 {
+            let tok = t[layout.ids[k]];
+            let v = parse_id(tok).map_err(|e| {
+                DumpError::syntax(
+                    &raw.path,
+                    line,
+                    format!(
+                        "column {}: {}, found {:?}",
+                        layout.ids[k] + 1,
+                        e.explain(),
+                        String::from_utf8_lossy(tok)
+                    ),
+                )
+            })?;
+            rows.ids[k].push(v);
+        }
+        if let (Some(d), Some(c)) = (rows.delta.as_mut(), layout.delta) {
+            d.push(parse_f64(t[c]).ok_or_else(|| bad_number(raw, line, "delta", t[c]))?);
+        }
+        if let (Some(p), Some(base)) = (rows.pos.as_mut(), pos_base) {
+            let mut v = [0.0; 6];
+            for k in 0..6 {
+                v[k] = parse_f64(t[base + k])
+                    .ok_or_else(|| bad_number(raw, line, "a position", t[base + k]))?;
+            }
+            p.push(v);
+        }
+        Ok(())
+    })
 }
 
 /// The columns of a local dump as they are read.

@@ -207,9 +207,20 @@ fn vars(case: &FurnaceCase, dt: f64) -> String {
 
 /// `fix property/global` lines, particle templates and the size distribution.
 fn materials_include(case: &FurnaceCase) -> String {
+    let mut s = String::new();
+    header_and_moduli_lines(&mut s, case);
+    pair_coefficient_lines(&mut s, case);
+    let red_frac = feed_variable_lines(&mut s, case);
+    template_lines(&mut s, case, red_frac);
+    type_variable_lines(&mut s, case);
+    s
+}
+
+/// Appends the header naming the atom types (walls are the type after the materials) and
+/// the DEM's Young's modulus (Pa) and Poisson ratio of every type, walls included.
+fn header_and_moduli_lines(s: &mut String, case: &FurnaceCase) {
     let n = case.materials.len();
     let wall_type = n + 1;
-    let mut s = String::new();
     let _ = writeln!(
         s,
         "# Written by `rca furnace` for case {:?}. Atom types: {}; type {wall_type} = walls.",
@@ -241,6 +252,12 @@ fn materials_include(case: &FurnaceCase) -> String {
         "fix m2 all property/global poissonsRatio peratomtype {}",
         per_type(&|_| case.dem_poisson_ratio)
     );
+}
+
+/// Appends the coefficients of restitution and friction of every pair of types, walls
+/// included (`peratomtypepair`, row-major over the types).
+fn pair_coefficient_lines(s: &mut String, case: &FurnaceCase) {
+    let n = case.materials.len();
     // Cross-material pairs take the mean of the two materials' own values (the papers give
     // only some cross values); walls take the first material's.
     let prop = |k: usize, f: &dyn Fn(&crate::Material) -> f64| {
@@ -267,6 +284,11 @@ fn materials_include(case: &FurnaceCase) -> String {
         n + 1,
         pair(&|m| m.friction)
     );
+}
+
+/// Appends the feed's `index` variables (`xc`, `dfac`, `rho_NAME`) and returns the case's
+/// reductant mass fraction (the default of `xc`).
+fn feed_variable_lines(s: &mut String, case: &FurnaceCase) -> f64 {
     // Feed composition, densities and sizes are `index` variables, so `-var` overrides them:
     // `xc` is the reductant mass fraction (the other materials share the rest in their base
     // proportions), `dfac` scales every diameter, `rho_NAME` is a density in kg/m³.
@@ -281,6 +303,13 @@ fn materials_include(case: &FurnaceCase) -> String {
     for m in &case.materials {
         let _ = writeln!(s, "variable rho_{} index {}", m.name, m.density);
     }
+    red_frac
+}
+
+/// Appends one particle template per size class of each material (radius in m times
+/// `dfac`, share of the feed mass in terms of `xc`) and the size distribution over them;
+/// `red_frac` is the case's reductant mass fraction.
+fn template_lines(s: &mut String, case: &FurnaceCase, red_frac: f64) {
     // Templates: each material in up to three size classes of equal mass.
     let primes = [
         15485863u64,
@@ -329,6 +358,12 @@ fn materials_include(case: &FurnaceCase) -> String {
         "fix pdd all particledistribution/discrete 1000003 {k} {}",
         dist.join(" ")
     );
+}
+
+/// Appends `g_rmax` (the largest particle radius in m, times `dfac`), the reductant and
+/// ore atom types, and the wall type.
+fn type_variable_lines(s: &mut String, case: &FurnaceCase) {
+    let wall_type = case.materials.len() + 1;
     let _ = writeln!(
         s,
         "variable g_rmax equal {:.17e}*v_dfac",
@@ -357,7 +392,6 @@ fn materials_include(case: &FurnaceCase) -> String {
     );
     let _ = writeln!(s, "variable g_ore_types string \"{}\"", ore.join(" "));
     let _ = writeln!(s, "variable g_wall_type equal {wall_type}");
-    s
 }
 
 fn scene(case: &FurnaceCase, dt: f64) -> String {

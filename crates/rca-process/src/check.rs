@@ -93,6 +93,32 @@ pub fn check_first_frame(
         atoms.path.display(),
         atoms.ids.len()
     );
+    if describe_materials(&mut out, scene, atoms) {
+        errors += 1;
+        return Ok(CheckReport { text: out, errors });
+    }
+    let mut cache = ContactCache::default();
+    errors += describe_surfaces(&mut out, scene, modes, &parsed, &mut cache)?;
+    if modes.is_empty() {
+        let _ = writeln!(
+            out,
+            "  no conduction mode to try: pass --pair CATHODE:ANODE, or give [report.modes.\"CATHODE:ANODE\"] in the scene"
+        );
+        return Ok(CheckReport { text: out, errors });
+    }
+    let (res, _) = evaluate(&cfg, scene, modes, &parsed, &mut cache)?;
+    let _ = writeln!(
+        out,
+        "  {} conductive particles, {} conductive contacts",
+        res.n_conductive, res.n_contacts
+    );
+    describe_modes(&mut out, modes, &res);
+    Ok(CheckReport { text: out, errors })
+}
+
+/// Particles per material in the first frame; `true` (an error, said) when some atom type
+/// has no material.
+fn describe_materials(out: &mut String, scene: &Scene, atoms: &rca_dump::AtomFrame) -> bool {
     let mut per_type: std::collections::BTreeMap<u32, usize> = Default::default();
     for &t in &atoms.types {
         *per_type.entry(t).or_default() += 1;
@@ -124,14 +150,26 @@ pub fn check_first_frame(
         .map(|(t, n)| format!("type {t} ({n} particles)"))
         .collect();
     if !unknown.is_empty() {
-        errors += 1;
         let _ = writeln!(
             out,
             "  error: atom types no material lists: {}",
             unknown.join(", ")
         );
-        return Ok(CheckReport { text: out, errors });
+        return true;
     }
+    false
+}
+
+/// Conductive particles touching each surface; the number of errors (a surface of a mode
+/// checked that nothing touches).
+fn describe_surfaces(
+    out: &mut String,
+    scene: &Scene,
+    modes: &[Mode],
+    parsed: &crate::ParsedFrame,
+    cache: &mut ContactCache,
+) -> Result<usize, ProcessError> {
+    let mut errors = 0;
     // Every surface, touched by conductive particles.
     let all: Vec<Mode> = scene
         .surfaces
@@ -141,8 +179,7 @@ pub fn check_first_frame(
             anode: s.clone(),
         })
         .collect();
-    let mut cache = ContactCache::default();
-    let touching = cache.surface_counts(scene, &all, &parsed)?;
+    let touching = cache.surface_counts(scene, &all, parsed)?;
     for (name, n) in &touching {
         let _ = writeln!(
             out,
@@ -167,19 +204,11 @@ pub fn check_first_frame(
             );
         }
     }
-    if modes.is_empty() {
-        let _ = writeln!(
-            out,
-            "  no conduction mode to try: pass --pair CATHODE:ANODE, or give [report.modes.\"CATHODE:ANODE\"] in the scene"
-        );
-        return Ok(CheckReport { text: out, errors });
-    }
-    let (res, _) = evaluate(&cfg, scene, modes, &parsed, &mut cache)?;
-    let _ = writeln!(
-        out,
-        "  {} conductive particles, {} conductive contacts",
-        res.n_conductive, res.n_contacts
-    );
+    Ok(errors)
+}
+
+/// What each mode's solve of the first frame gave.
+fn describe_modes(out: &mut String, modes: &[Mode], res: &crate::FrameResult) {
     for (m, r) in modes.iter().zip(&res.modes) {
         let what = match r.status {
             Status::Ok => format!(
@@ -195,7 +224,6 @@ pub fn check_first_frame(
         };
         let _ = writeln!(out, "  mode {}: {what}", m.name());
     }
-    Ok(CheckReport { text: out, errors })
 }
 
 /// A text report of what dump `path` holds: kind, frames, timesteps, rows, columns.

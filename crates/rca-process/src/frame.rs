@@ -184,9 +184,9 @@ struct Contacts {
     /// Conductive particles touching each surface, keyed by the whole surface (a sweep of
     /// its shape or mesh finds them again).
     surfaces: Vec<(Surface, Vec<SurfaceContact>)>,
-    /// Reduction plans by mode name: the graph work of a mode, reused by every sweep value
+    /// Reduction plans by mode (its index in the run's modes): the graph work of a mode, reused by every sweep value
     /// whose contacts and ideal attachments are the same.
-    plans: Vec<(String, ReductionPlan)>,
+    plans: Vec<(usize, ReductionPlan)>,
 }
 
 /// Contacts already found in this frame, by conductive set.
@@ -739,7 +739,7 @@ fn export_matrix(
     mode: &Mode,
     grounded: &rca_solver::GroundedNetwork,
 ) -> Result<(), ProcessError> {
-    let stem = format!("{}_{}-{}", atoms.timestep, mode.cathode, mode.anode);
+    let stem = format!("{}_{}", atoms.timestep, mode.file_stem());
     let path = dir.join(format!("{stem}.mtx"));
     let rhs_path = dir.join(format!("{stem}_rhs.mtx"));
     let write = || -> std::io::Result<()> {
@@ -751,6 +751,127 @@ fn export_matrix(
         r.flush()
     };
     write().map_err(|e| frame_err(atoms, format!("{}: {e}", path.display())))
+}
+
+/// One mode of a frame, for [`solve_mode`].
+struct ModeInput<'a> {
+    /// Its index in the run's modes (the key of its reduction plan).
+    k: usize,
+    mode: &'a Mode,
+    /// Pair contacts handled by the deep-overlap policy.
+    pair_deep: usize,
+    /// The plans made so far for this set of contacts.
+    known: &'a [(usize, ReductionPlan)],
+}
+
+/// One mode of a frame: the electrodes attached to `net`, the network reduced (replaying a
+/// known plan, or making one and adding it to `new_plans`), solved, and reported; `timings`
+/// gets the stages' seconds.
+#[allow(clippy::too_many_arguments)]
+fn solve_mode(
+    cfg: &FrameConfig<'_>,
+    scene: &Scene,
+    atoms: &AtomFrame,
+    contacts: &Contacts,
+    sigma: &[f64],
+    m: &ModeInput,
+    net: &mut ContactNetwork,
+    timings: &mut Timings,
+    new_plans: &mut Vec<(usize, ReductionPlan)>,
+) -> Result<(ModeResult, Option<Field>), ProcessError> {
+    let mode = m.mode;
+    let t2 = Instant::now();
+    let cathode = scene.surface(&mode.cathode)?;
+    let anode = scene.surface(&mode.anode)?;
+    let found = |surface: &Surface| {
+        contacts
+            .surfaces
+            .iter()
+            .find(|(s, _)| s == surface)
+            .map(|(_, c)| c.as_slice())
+            .unwrap_or_default()
+    };
+    let (cath, anod) = (found(cathode), found(anode));
+    let mut n_deep = m.pair_deep;
+    net.cathode = attachments(scene, cathode, atoms, contacts, sigma, cath, &mut n_deep)?;
+    net.anode = attachments(scene, anode, atoms, contacts, sigma, anod, &mut n_deep)?;
+    let t3 = Instant::now();
+    timings.contacts_s += (t3 - t2).as_secs_f64();
+    // The graph work is done once per mode and set of contacts; sweep values replay it.
+    let known = m
+        .known
+        .iter()
+        .find(|(k, p)| *k == m.k && p.matches(net, true));
+    let reduced = match known {
+        Some((_, plan)) => plan.apply(net),
+        None => net.plan(true).and_then(|plan| {
+            let r = plan.apply(net);
+            new_plans.push((m.k, plan));
+            r
+        }),
+    };
+    let (reduction, stats) =
+        reduced.map_err(|e| frame_err(atoms, format!("contact network: {e}")))?;
+    let t4 = Instant::now();
+    timings.graph_s += (t4 - t3).as_secs_f64();
+    let mut row = ModeResult {
+        resistance_ohm: Some(f64::INFINITY),
+        resistance_full_ohm: Some(f64::INFINITY),
+        connected: false,
+        status: Status::Open,
+        n_cathode: cath.len(),
+        n_anode: anod.len(),
+        n_network: stats.n_network,
+        n_deep,
+        solver: None,
+        error_estimate: None,
+        current_imbalance: None,
+        residual: None,
+    };
+    match reduction {
+        Reduction::Open => {}
+        Reduction::Short { .. } => {
+            row.resistance_ohm = Some(0.0);
+            row.connected = true;
+            row.status = Status::Short;
+            row.current_imbalance = Some(0.0);
+            row.residual = Some(0.0);
+            row.error_estimate = Some(0.0);
+        }
+        Reduction::Connected { grounded, .. } => {
+            if let Some(dir) = cfg.export_matrix {
+                export_matrix(dir, atoms, mode, &grounded)?;
+            }
+            let sol = grounded
+                .solve_with(&cfg.solve, cfg.cache)
+                .map_err(|e| frame_err(atoms, format!("solve failed: {e}")))?;
+            row.connected = true;
+            row.solver = Some(sol.method);
+            row.error_estimate = Some(sol.error_estimate);
+            row.current_imbalance = Some(sol.current_imbalance);
+            row.residual = Some(sol.residual);
+            if sol.converged {
+                row.status = Status::Ok;
+                row.resistance_ohm = Some(sol.resistance_ohm);
+            } else {
+                // Not solved to the requested accuracy: say so instead of writing a number.
+                row.status = Status::Inaccurate;
+                row.resistance_ohm = None;
+            }
+        }
+    }
+    let rep = scene.report_for(&mode.cathode, &mode.anode);
+    row.resistance_full_ohm = row
+        .resistance_ohm
+        .map(|r| r * rep.series / (rep.parallel * rep.length_scale));
+    // No field for a short (nothing to solve) or for potentials that missed the tolerance.
+    let field = if cfg.fields && matches!(row.status, Status::Ok | Status::Open) {
+        Some(field_of(net, cfg, atoms)?)
+    } else {
+        None
+    };
+    timings.solve_s += t4.elapsed().as_secs_f64();
+    Ok((row, field))
 }
 
 /// Resistances of a parsed frame under `scene`, one per mode, with the modes' fields when
@@ -794,100 +915,25 @@ pub fn evaluate(
         anode: Vec::new(),
     };
     let mut new_plans = Vec::new();
-    for mode in modes {
-        let t2 = Instant::now();
-        let cathode = scene.surface(&mode.cathode)?;
-        let anode = scene.surface(&mode.anode)?;
-        let found = |surface: &Surface| {
-            contacts
-                .surfaces
-                .iter()
-                .find(|(s, _)| s == surface)
-                .map(|(_, c)| c.as_slice())
-                .unwrap_or_default()
+    for (k, mode) in modes.iter().enumerate() {
+        let m = ModeInput {
+            k,
+            mode,
+            pair_deep,
+            known: &contacts.plans,
         };
-        let (cath, anod) = (found(cathode), found(anode));
-        let mut n_deep = pair_deep;
-        net.cathode = attachments(scene, cathode, atoms, contacts, &sigma, cath, &mut n_deep)?;
-        net.anode = attachments(scene, anode, atoms, contacts, &sigma, anod, &mut n_deep)?;
-        let t3 = Instant::now();
-        timings.contacts_s += (t3 - t2).as_secs_f64();
-        // The graph work is done once per mode and set of contacts; sweep values replay it.
-        let name = mode.name();
-        let known = contacts
-            .plans
-            .iter()
-            .find(|(n, p)| *n == name && p.matches(&net, true));
-        let reduced = match known {
-            Some((_, plan)) => plan.apply(&net),
-            None => net.plan(true).and_then(|plan| {
-                let r = plan.apply(&net);
-                new_plans.push((name, plan));
-                r
-            }),
-        };
-        let (reduction, stats) =
-            reduced.map_err(|e| frame_err(atoms, format!("contact network: {e}")))?;
-        let t4 = Instant::now();
-        timings.graph_s += (t4 - t3).as_secs_f64();
-        let mut row = ModeResult {
-            resistance_ohm: Some(f64::INFINITY),
-            resistance_full_ohm: Some(f64::INFINITY),
-            connected: false,
-            status: Status::Open,
-            n_cathode: cath.len(),
-            n_anode: anod.len(),
-            n_network: stats.n_network,
-            n_deep,
-            solver: None,
-            error_estimate: None,
-            current_imbalance: None,
-            residual: None,
-        };
-        match reduction {
-            Reduction::Open => {}
-            Reduction::Short { .. } => {
-                row.resistance_ohm = Some(0.0);
-                row.connected = true;
-                row.status = Status::Short;
-                row.current_imbalance = Some(0.0);
-                row.residual = Some(0.0);
-                row.error_estimate = Some(0.0);
-            }
-            Reduction::Connected { grounded, .. } => {
-                if let Some(dir) = cfg.export_matrix {
-                    export_matrix(dir, atoms, mode, &grounded)?;
-                }
-                let sol = grounded
-                    .solve_with(&cfg.solve, cfg.cache)
-                    .map_err(|e| frame_err(atoms, format!("solve failed: {e}")))?;
-                row.connected = true;
-                row.solver = Some(sol.method);
-                row.error_estimate = Some(sol.error_estimate);
-                row.current_imbalance = Some(sol.current_imbalance);
-                row.residual = Some(sol.residual);
-                if sol.converged {
-                    row.status = Status::Ok;
-                    row.resistance_ohm = Some(sol.resistance_ohm);
-                } else {
-                    // Not solved to the requested accuracy: say so instead of writing a number.
-                    row.status = Status::Inaccurate;
-                    row.resistance_ohm = None;
-                }
-            }
-        }
-        let rep = scene.report_for(&mode.cathode, &mode.anode);
-        row.resistance_full_ohm = row
-            .resistance_ohm
-            .map(|r| r * rep.series / (rep.parallel * rep.length_scale));
-        // No field for a short (nothing to solve) or for potentials that missed the tolerance.
-        let field = if cfg.fields && matches!(row.status, Status::Ok | Status::Open) {
-            Some(field_of(&net, cfg, atoms)?)
-        } else {
-            None
-        };
+        let (row, field) = solve_mode(
+            cfg,
+            scene,
+            atoms,
+            contacts,
+            &sigma,
+            &m,
+            &mut net,
+            &mut timings,
+            &mut new_plans,
+        )?;
         fields.push(field);
-        timings.solve_s += t4.elapsed().as_secs_f64();
         result.modes.push(row);
     }
     result.timings = timings;
@@ -897,7 +943,197 @@ pub fn evaluate(
 
 #[cfg(test)]
 mod tests {
-    use super::step_time;
+    use super::*;
+    use rca_model::interface::holm_constriction;
+
+    const R: f64 = 0.01;
+    const SIGMA: f64 = 5000.0;
+    /// Overlaps of the column: bottom plane–A, A–B, B–top plane, m.
+    const D_BOTTOM: f64 = 2e-4;
+    const D_PAIR: f64 = 3e-4;
+    const D_TOP: f64 = 1e-4;
+
+    /// z of the top plane, m.
+    const Z_TOP: f64 = (R - D_BOTTOM) + 2.0 * R - D_PAIR + R - D_TOP;
+
+    /// The planes `bottom` (z = 0) and `top`, one conductive material of `sigma` S/m.
+    fn scene_of(sigma: f64, extra: &str) -> Scene {
+        Scene::parse(
+            &format!(
+                "[dump]\ndt = 1e-5\n\n[materials.coke]\ntypes = [1]\nconductivity = {sigma:?}\n\n[surfaces.bottom]\nplane = {{ point = [0.0, 0.0, 0.0], normal = [0.0, 0.0, 1.0] }}\n\n[surfaces.top]\nplane = {{ point = [0.0, 0.0, {Z_TOP:e}], normal = [0.0, 0.0, -1.0] }}\n{extra}\n"
+            ),
+            std::path::Path::new("t.toml"),
+        )
+        .expect("scene")
+    }
+
+    /// Two coke spheres stacked between the planes; `gap` (m) lifts the upper sphere (a
+    /// positive gap opens the column). Returns the scene, the frame and the spheres' z (m).
+    fn column(gap: f64, extra: &str) -> (Scene, ParsedFrame, [f64; 2]) {
+        let za = R - D_BOTTOM;
+        let zb = za + 2.0 * R - D_PAIR + gap;
+        let scene = scene_of(SIGMA, extra);
+        let dir = tempfile::tempdir().expect("tempdir");
+        let path = dir.path().join("atoms.liggghts");
+        let text = format!(
+            "ITEM: TIMESTEP\n100\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n-1 1\n-1 1\n-1 1\nITEM: ATOMS id type x y z radius\n1 1 0 0 {za:.17e} {R:e}\n2 1 0 0 {zb:.17e} {R:e}\n"
+        );
+        std::fs::write(&path, text).expect("write");
+        let raw = rca_dump::FrameReader::open(&path)
+            .expect("open")
+            .next()
+            .expect("a frame")
+            .expect("read");
+        let radii = type_radii(&scene);
+        let parsed = parse_frame(
+            &config(&radii),
+            &FrameInput {
+                atoms: raw,
+                pairs: None,
+                walls: None,
+            },
+        )
+        .expect("parse");
+        (scene, parsed, [za, zb])
+    }
+
+    fn config(radii: &[(u32, Option<f64>, String)]) -> FrameConfig<'_> {
+        FrameConfig {
+            pair_layout: None,
+            wall_layout: None,
+            solve: SolveOptions::default(),
+            cache: None,
+            fields: false,
+            type_radius: radii,
+            periodic: [false; 3],
+            export_matrix: None,
+        }
+    }
+
+    fn modes(names: &[&str]) -> Vec<Mode> {
+        names
+            .iter()
+            .map(|n| Mode::parse(n).expect("mode"))
+            .collect()
+    }
+
+    fn run(scene: &Scene, frame: &ParsedFrame, names: &[&str]) -> FrameResult {
+        let radii = type_radii(scene);
+        let mut cache = ContactCache::default();
+        evaluate(&config(&radii), scene, &modes(names), frame, &mut cache)
+            .expect("evaluate")
+            .0
+    }
+
+    /// The three resistors of the column, in series, from rca-model's terms.
+    fn series_ohm(scene: &Scene, z: [f64; 2]) -> f64 {
+        let policy = scene.network.deep_overlap;
+        let d_pair = 2.0 * R - (z[1] - z[0]);
+        let half = |d: f64| {
+            wall_half_resistance(R, SIGMA, d, policy)
+                .expect("term")
+                .expect("touches")
+                .ohm
+        };
+        let pair = pair_resistance(R, R, SIGMA, SIGMA, d_pair, policy)
+            .expect("term")
+            .expect("touches")
+            .ohm;
+        half(D_BOTTOM) + pair + half(D_TOP)
+    }
+
+    #[test]
+    fn a_column_is_its_three_contacts_in_series() {
+        let (scene, frame, z) = column(0.0, "");
+        let r = run(&scene, &frame, &["bottom:top", "top:bottom"]);
+        assert_eq!((r.n_particles, r.n_conductive, r.n_contacts), (2, 2, 1));
+        let want = series_ohm(&scene, z);
+        for m in &r.modes {
+            assert_eq!(m.status, Status::Ok);
+            assert!(m.connected);
+            assert_eq!((m.n_cathode, m.n_anode, m.n_deep), (1, 1, 0));
+            let got = m.resistance_ohm.expect("solved");
+            assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
+            // No report factors: the full-furnace value is the model's.
+            assert_eq!(m.resistance_full_ohm, m.resistance_ohm);
+        }
+        assert_eq!(r.time_s, Some(step_time(100, 1e-5)));
+    }
+
+    #[test]
+    fn a_gap_is_an_open_circuit_not_a_number() {
+        let (scene, frame, _) = column(5e-4, "");
+        let r = run(&scene, &frame, &["bottom:top"]);
+        let m = &r.modes[0];
+        assert_eq!(r.n_contacts, 0);
+        assert_eq!(m.status, Status::Open);
+        assert!(!m.connected);
+        assert_eq!(m.resistance_ohm, Some(f64::INFINITY));
+        assert_eq!((m.n_cathode, m.n_anode, m.n_network), (1, 1, 0));
+        assert_eq!(m.residual, None);
+    }
+
+    #[test]
+    fn report_factors_scale_the_full_furnace_value_per_mode() {
+        let report = "[report]\nlength_scale = 2.0\nparallel = 3.0\nseries = 5.0\n";
+        let (scene, frame, _) = column(0.0, report);
+        // A mode's own factors apply in both directions (which surface is at 1 V does not
+        // change the furnace's geometry).
+        let own = format!("{report}\n[report.modes.\"top:bottom\"]\nparallel = 1.0\n");
+        let (per_mode, _, _) = column(0.0, &own);
+        for (scene, parallel) in [(&scene, 3.0), (&per_mode, 1.0)] {
+            let r = run(scene, &frame, &["bottom:top", "top:bottom"]);
+            for m in &r.modes {
+                let model = m.resistance_ohm.expect("solved");
+                assert_eq!(m.resistance_full_ohm, Some(model * 5.0 / (parallel * 2.0)));
+            }
+        }
+    }
+
+    #[test]
+    fn holm_constriction_adds_one_term_per_contact() {
+        let (plain, frame, z) = column(0.0, "");
+        let (holm, _, _) = column(0.0, "[network]\nconstriction = \"holm\"\n");
+        let base = run(&plain, &frame, &["bottom:top"]).modes[0]
+            .resistance_ohm
+            .expect("solved");
+        let with = run(&holm, &frame, &["bottom:top"]).modes[0]
+            .resistance_ohm
+            .expect("solved");
+        let d_pair = 2.0 * R - (z[1] - z[0]);
+        let wall = |d: f64| holm_constriction(SIGMA, f64::INFINITY, hertz_contact_radius(R, d));
+        let pair = holm_constriction(
+            SIGMA,
+            SIGMA,
+            hertz_contact_radius(effective_radius(R, R), d_pair),
+        );
+        let want = base + wall(D_BOTTOM) + pair + wall(D_TOP);
+        assert!((with - want).abs() <= 1e-12 * want, "{with} vs {want}");
+    }
+
+    #[test]
+    fn sweep_values_replay_the_graph_work_and_scale_with_conductivity() {
+        let (scene, frame, _) = column(0.0, "");
+        let twice = scene_of(2.0 * SIGMA, "");
+        let radii = type_radii(&scene);
+        let cfg = config(&radii);
+        let ms = modes(&["bottom:top"]);
+        let mut cache = ContactCache::default();
+        let one = evaluate(&cfg, &scene, &ms, &frame, &mut cache)
+            .expect("one")
+            .0;
+        let two = evaluate(&cfg, &twice, &ms, &frame, &mut cache)
+            .expect("two")
+            .0;
+        // One set of contacts (the same conductive materials), one plan, replayed.
+        assert_eq!(cache.sets.len(), 1);
+        assert_eq!(cache.sets[0].plans.len(), 1);
+        let (a, b) = (
+            one.modes[0].resistance_ohm.expect("solved"),
+            two.modes[0].resistance_ohm.expect("solved"),
+        );
+        assert!((a / b - 2.0).abs() <= 1e-13, "{a} / {b}");
+    }
 
     #[test]
     fn step_times_are_exact_where_they_can_be() {

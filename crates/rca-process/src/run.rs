@@ -267,6 +267,12 @@ fn check_options(scene: &Scene, opts: &RunOptions) -> Result<(), ProcessError> {
             "field output (--vtk) is for a run, not a sweep".to_string(),
         ));
     }
+    if let (Some(dir), Some(stem)) = (&opts.export_matrix, Mode::stems_collide(&opts.modes)) {
+        return Err(ProcessError::Input(format!(
+            "--export-matrix: two modes would write the same files {}/TIMESTEP_{stem}.mtx; rename a surface (its name with '-' collides)",
+            dir.display()
+        )));
+    }
     Ok(())
 }
 
@@ -439,7 +445,6 @@ pub fn run(
     check_options(scene, opts)?;
     let cache = rca_solver::SymbolicCache::new();
     let type_radius = crate::frame::type_radii(scene);
-    let mode_names: Vec<String> = opts.modes.iter().map(Mode::name).collect();
     let work = FrameWork {
         cfg: FrameConfig {
             pair_layout: inputs.pairs.as_ref().map(|(_, l)| l),
@@ -459,7 +464,7 @@ pub fn run(
         vtk: opts
             .vtk
             .as_ref()
-            .map(|dir| VtkSeries::create(dir, scene, &mode_names))
+            .map(|dir| VtkSeries::create(dir, scene, &opts.modes))
             .transpose()?,
         untouched: UntouchedCount::default(),
     };

@@ -25,7 +25,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use rca_dump::AtomFrame;
-use rca_scene::Scene;
+use rca_scene::{Mode, Scene};
 
 use crate::ProcessError;
 use crate::fmt_f64;
@@ -92,18 +92,169 @@ fn num(v: f64) -> String {
     }
 }
 
+/// The start of a `.vtu` file: the XML header and a piece of `points` points and `cells`
+/// cells (closed by [`VTU_TAIL`]).
+fn vtu_head(points: usize, cells: usize) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n",
+    );
+    let _ = writeln!(
+        s,
+        "    <Piece NumberOfPoints=\"{points}\" NumberOfCells=\"{cells}\">"
+    );
+    s
+}
+
+/// The end of a `.vtu` file.
+const VTU_TAIL: &str = "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+
+/// The particles of one mode's field as a VTK unstructured grid of vertices: ids, types,
+/// materials, radii (m), potentials (V), the current through each particle (A) and its
+/// electrode current (A); `points` is the `<DataArray>` of the positions.
+fn particles_vtu(
+    atoms: &AtomFrame,
+    material: &[i64],
+    points: &str,
+    f: &Field,
+    through: &[f64],
+) -> String {
+    let n = atoms.ids.len();
+    let mut s = vtu_head(n, n);
+    s.push_str("      <PointData Scalars=\"potential_v\">\n");
+    data_array(
+        &mut s,
+        "UInt64",
+        "id",
+        1,
+        atoms.ids.iter().map(|v| v.to_string()),
+    );
+    data_array(
+        &mut s,
+        "Int32",
+        "type",
+        1,
+        atoms.types.iter().map(|v| v.to_string()),
+    );
+    data_array(
+        &mut s,
+        "Int32",
+        "material",
+        1,
+        material.iter().map(|v| v.to_string()),
+    );
+    data_array(
+        &mut s,
+        "Float64",
+        "radius_m",
+        1,
+        atoms.radius.iter().map(|&v| num(v)),
+    );
+    data_array(
+        &mut s,
+        "UInt8",
+        "in_network",
+        1,
+        f.potential_v
+            .iter()
+            .map(|v| u8::from(v.is_finite()).to_string()),
+    );
+    data_array(
+        &mut s,
+        "Float64",
+        "potential_v",
+        1,
+        f.potential_v.iter().map(|&v| num(v)),
+    );
+    data_array(
+        &mut s,
+        "Float64",
+        "current_a",
+        1,
+        through.iter().map(|&v| num(v)),
+    );
+    data_array(
+        &mut s,
+        "Float64",
+        "electrode_current_a",
+        1,
+        f.electrode_current_a.iter().map(|&v| num(v)),
+    );
+    s.push_str("      </PointData>\n      <Points>\n");
+    s.push_str(points);
+    s.push_str("      </Points>\n      <Cells>\n");
+    data_array(
+        &mut s,
+        "Int64",
+        "connectivity",
+        1,
+        (0..n).map(|k| k.to_string()),
+    );
+    data_array(
+        &mut s,
+        "Int64",
+        "offsets",
+        1,
+        (1..=n).map(|k| k.to_string()),
+    );
+    data_array(&mut s, "UInt8", "types", 1, (0..n).map(|_| "1".to_string()));
+    s.push_str(VTU_TAIL);
+    s
+}
+
+/// The contacts of one mode's field as a VTK unstructured grid of lines: the current (A) and
+/// conductance (S) of each.
+fn contacts_vtu(n: usize, points: &str, f: &Field, currents: &[f64]) -> String {
+    let m = f.edges.len();
+    let mut s = vtu_head(n, m);
+    s.push_str("      <CellData Scalars=\"current_a\">\n");
+    data_array(
+        &mut s,
+        "Float64",
+        "current_a",
+        1,
+        currents.iter().map(|&v| num(v)),
+    );
+    data_array(
+        &mut s,
+        "Float64",
+        "conductance_s",
+        1,
+        f.edges.iter().map(|e| num(e.2)),
+    );
+    s.push_str("      </CellData>\n      <Points>\n");
+    s.push_str(points);
+    s.push_str("      </Points>\n      <Cells>\n");
+    data_array(
+        &mut s,
+        "Int64",
+        "connectivity",
+        1,
+        f.edges
+            .iter()
+            .flat_map(|e| [e.0.to_string(), e.1.to_string()]),
+    );
+    data_array(
+        &mut s,
+        "Int64",
+        "offsets",
+        1,
+        (1..=m).map(|k| (2 * k).to_string()),
+    );
+    data_array(&mut s, "UInt8", "types", 1, (0..m).map(|_| "3".to_string()));
+    s.push_str(VTU_TAIL);
+    s
+}
+
 impl VtkSeries {
     /// Creates `dir` and one subdirectory per mode.
-    pub fn create(dir: &Path, scene: &Scene, modes: &[String]) -> Result<VtkSeries, ProcessError> {
-        let modes: Vec<String> = modes.iter().map(|m| m.replace(':', "-")).collect();
-        for (k, m) in modes.iter().enumerate() {
-            if modes[..k].contains(m) {
-                return Err(ProcessError::Input(format!(
-                    "--vtk: two modes would share the directory {}; rename a surface (its name with '-' collides)",
-                    dir.join(m).display()
-                )));
-            }
+    pub fn create(dir: &Path, scene: &Scene, modes: &[Mode]) -> Result<VtkSeries, ProcessError> {
+        if let Some(m) = Mode::stems_collide(modes) {
+            return Err(ProcessError::Input(format!(
+                "--vtk: two modes would share the directory {}; rename a surface (its name with '-' collides)",
+                dir.join(m).display()
+            )));
         }
+        let modes: Vec<String> = modes.iter().map(Mode::file_stem).collect();
         for m in &modes {
             let d = dir.join(m);
             std::fs::create_dir_all(&d).map_err(|e| io_err(&d, e))?;
@@ -151,138 +302,10 @@ impl VtkSeries {
             for k in 0..n {
                 through[k] += 0.5 * f.electrode_current_a[k].abs();
             }
-            let mut s = String::from(
-                "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n",
-            );
-            let _ = writeln!(
-                s,
-                "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">"
-            );
-            s.push_str("      <PointData Scalars=\"potential_v\">\n");
-            data_array(
-                &mut s,
-                "UInt64",
-                "id",
-                1,
-                atoms.ids.iter().map(|v| v.to_string()),
-            );
-            data_array(
-                &mut s,
-                "Int32",
-                "type",
-                1,
-                atoms.types.iter().map(|v| v.to_string()),
-            );
-            data_array(
-                &mut s,
-                "Int32",
-                "material",
-                1,
-                material.iter().map(|v| v.to_string()),
-            );
-            data_array(
-                &mut s,
-                "Float64",
-                "radius_m",
-                1,
-                atoms.radius.iter().map(|&v| num(v)),
-            );
-            data_array(
-                &mut s,
-                "UInt8",
-                "in_network",
-                1,
-                f.potential_v
-                    .iter()
-                    .map(|v| u8::from(v.is_finite()).to_string()),
-            );
-            data_array(
-                &mut s,
-                "Float64",
-                "potential_v",
-                1,
-                f.potential_v.iter().map(|&v| num(v)),
-            );
-            data_array(
-                &mut s,
-                "Float64",
-                "current_a",
-                1,
-                through.iter().map(|&v| num(v)),
-            );
-            data_array(
-                &mut s,
-                "Float64",
-                "electrode_current_a",
-                1,
-                f.electrode_current_a.iter().map(|&v| num(v)),
-            );
-            s.push_str("      </PointData>\n      <Points>\n");
-            s.push_str(&points);
-            s.push_str("      </Points>\n      <Cells>\n");
-            data_array(
-                &mut s,
-                "Int64",
-                "connectivity",
-                1,
-                (0..n).map(|k| k.to_string()),
-            );
-            data_array(
-                &mut s,
-                "Int64",
-                "offsets",
-                1,
-                (1..=n).map(|k| k.to_string()),
-            );
-            data_array(&mut s, "UInt8", "types", 1, (0..n).map(|_| "1".to_string()));
-            s.push_str("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
             let d = self.dir.join(mode);
+            let s = particles_vtu(atoms, &material, &points, f, &through);
             write_file(&d.join(format!("particles_{}.vtu", atoms.timestep)), &s)?;
-
-            let m = f.edges.len();
-            let mut s = String::from(
-                "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <UnstructuredGrid>\n",
-            );
-            let _ = writeln!(
-                s,
-                "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{m}\">"
-            );
-            s.push_str("      <CellData Scalars=\"current_a\">\n");
-            data_array(
-                &mut s,
-                "Float64",
-                "current_a",
-                1,
-                currents.iter().map(|&v| num(v)),
-            );
-            data_array(
-                &mut s,
-                "Float64",
-                "conductance_s",
-                1,
-                f.edges.iter().map(|e| num(e.2)),
-            );
-            s.push_str("      </CellData>\n      <Points>\n");
-            s.push_str(&points);
-            s.push_str("      </Points>\n      <Cells>\n");
-            data_array(
-                &mut s,
-                "Int64",
-                "connectivity",
-                1,
-                f.edges
-                    .iter()
-                    .flat_map(|e| [e.0.to_string(), e.1.to_string()]),
-            );
-            data_array(
-                &mut s,
-                "Int64",
-                "offsets",
-                1,
-                (1..=m).map(|k| (2 * k).to_string()),
-            );
-            data_array(&mut s, "UInt8", "types", 1, (0..m).map(|_| "3".to_string()));
-            s.push_str("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
+            let s = contacts_vtu(n, &points, f, &currents);
             write_file(&d.join(format!("contacts_{}.vtu", atoms.timestep)), &s)?;
         }
         Ok(())

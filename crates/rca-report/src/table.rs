@@ -131,108 +131,18 @@ impl Table {
             .ok_or_else(|| header_err("empty file".to_string()))?;
         let names = split_line(header);
         let layout = Layout::new(&names).map_err(header_err)?;
-        let mut groups: Vec<Group> = Vec::new();
-        let mut group_index: HashMap<GroupKey, usize> = HashMap::new();
+        let mut groups = Groups::default();
         let mut records = Vec::new();
         let mut is_text = vec![false; layout.columns.len()];
         for (line, text) in lines {
-            let fields = split_line(text);
-            if fields.len() != names.len() {
-                return Err(ReportError::FieldCount {
-                    path: path.to_path_buf(),
-                    line,
-                    found: fields.len(),
-                    expected: names.len(),
-                });
-            }
-            let bad = |col: usize, expected: &'static str| ReportError::Number {
-                path: path.to_path_buf(),
-                line,
-                column: col + 1,
-                name: names[col].clone(),
-                value: fields[col].clone(),
-                expected,
-            };
-            let n_rec = layout.modes.len().max(1);
-            let mut timestep = None;
-            let mut time_s = None;
-            let mut key = GroupKey {
-                parameter: None,
-                value: None,
-                mode: None,
-            };
-            let mut value_num = None;
-            let mut status = vec![None; n_rec];
-            let mut values = vec![vec![None; layout.columns.len()]; n_rec];
-            for (col, (role, field)) in layout.roles.iter().zip(&fields).enumerate() {
-                let field = field.trim();
-                match role {
-                    Role::Timestep => {
-                        timestep = Some(
-                            field
-                                .parse::<u64>()
-                                .map_err(|_| bad(col, "non-negative integer"))?,
-                        )
-                    }
-                    Role::Time if field.is_empty() => {}
-                    Role::Time => time_s = Some(parse_number(field).ok_or(bad(col, "number"))?),
-                    Role::Mode => key.mode = Some(field.to_string()),
-                    Role::Parameter => key.parameter = Some(field.to_string()),
-                    Role::Value => {
-                        value_num = Some(parse_number(field).ok_or(bad(col, "number"))?);
-                        key.value = Some(field.to_string());
-                    }
-                    Role::Status(m) => status[*m] = Some(field.to_string()),
-                    Role::Text => {}
-                    Role::Numeric { slot, mode, strict } => {
-                        let v = if field.is_empty() {
-                            f64::NAN
-                        } else {
-                            match parse_number(field) {
-                                Some(v) => v,
-                                None if *strict => return Err(bad(col, "number")),
-                                None => {
-                                    is_text[*slot] = true;
-                                    f64::NAN
-                                }
-                            }
-                        };
-                        match mode {
-                            Some(m) => values[*m][*slot] = Some(v),
-                            None => values.iter_mut().for_each(|r| r[*slot] = Some(v)),
-                        }
-                    }
-                }
-            }
-            // `Layout::new` guarantees a timestep column.
-            let timestep = timestep.unwrap_or_default();
-            for (m, (values, status)) in values.into_iter().zip(status).enumerate() {
-                let mut key = key.clone();
-                if let Some(mode) = layout.modes.get(m) {
-                    key.mode = Some(mode.clone());
-                }
-                let group = *group_index.entry(key.clone()).or_insert_with(|| {
-                    groups.push(Group {
-                        key,
-                        value: value_num,
-                    });
-                    groups.len() - 1
-                });
-                records.push(Record {
-                    line,
-                    timestep,
-                    time_s,
-                    group,
-                    values,
-                    status,
-                });
-            }
+            let row = Row::parse(path, &names, &layout, line, text, &mut is_text)?;
+            row.into_records(&layout.modes, &mut groups, &mut records);
         }
         let mut table = Table {
             path: path.to_path_buf(),
             format: layout.format,
             columns: layout.columns,
-            groups,
+            groups: groups.list,
             records,
         };
         table.drop_columns(&is_text);
@@ -287,6 +197,151 @@ impl Table {
 /// A number as rca writes it (`1.5e-5`, `inf`, `nan`); `None` if it is not one.
 fn parse_number(s: &str) -> Option<f64> {
     s.parse::<f64>().ok()
+}
+
+/// A numeric field's value: NaN when empty; `None` when it is not a number and `strict`
+/// (one of rca's columns), else NaN with `is_text` set (an unknown column holding text).
+fn numeric_field(field: &str, strict: bool, is_text: &mut bool) -> Option<f64> {
+    if field.is_empty() {
+        return Some(f64::NAN);
+    }
+    match parse_number(field) {
+        Some(v) => Some(v),
+        None if strict => None,
+        None => {
+            *is_text = true;
+            Some(f64::NAN)
+        }
+    }
+}
+
+/// The groups of a table being read, with their index by key.
+#[derive(Default)]
+struct Groups {
+    /// In order of first appearance.
+    list: Vec<Group>,
+    index: HashMap<GroupKey, usize>,
+}
+
+impl Groups {
+    /// Index of the group of `key`, added with the numeric `value` on first appearance.
+    fn index_of(&mut self, key: GroupKey, value: Option<f64>) -> usize {
+        *self.index.entry(key.clone()).or_insert_with(|| {
+            self.list.push(Group { key, value });
+            self.list.len() - 1
+        })
+    }
+}
+
+/// One data line, before it is split into records (one per wide mode, else one).
+struct Row {
+    /// 1-based line of the file.
+    line: usize,
+    timestep: u64,
+    time_s: Option<f64>,
+    /// Parameter, value and `mode` column; a wide file's modes are added per record.
+    key: GroupKey,
+    /// `key.value` as a number.
+    value: Option<f64>,
+    /// Per record: one entry per table column.
+    values: Vec<Vec<Option<f64>>>,
+    /// Per record: the `status` field.
+    status: Vec<Option<String>>,
+}
+
+impl Row {
+    /// Parse data line `line`, `text`, of a file whose header is `names` with `layout`. A
+    /// malformed timestep, time, value or value of one of rca's columns is an error naming
+    /// line and column; text in an unknown numeric column marks it in `is_text`.
+    fn parse(
+        path: &Path,
+        names: &[String],
+        layout: &Layout,
+        line: usize,
+        text: &str,
+        is_text: &mut [bool],
+    ) -> Result<Row, ReportError> {
+        let fields = split_line(text);
+        if fields.len() != names.len() {
+            return Err(ReportError::FieldCount {
+                path: path.to_path_buf(),
+                line,
+                found: fields.len(),
+                expected: names.len(),
+            });
+        }
+        let bad = |col: usize, expected: &'static str| ReportError::Number {
+            path: path.to_path_buf(),
+            line,
+            column: col + 1,
+            name: names[col].clone(),
+            value: fields[col].clone(),
+            expected,
+        };
+        let n_rec = layout.modes.len().max(1);
+        // `Layout::new` guarantees a timestep column, so the 0 never stays.
+        let mut row = Row {
+            line,
+            timestep: 0,
+            time_s: None,
+            key: GroupKey {
+                parameter: None,
+                value: None,
+                mode: None,
+            },
+            value: None,
+            values: vec![vec![None; layout.columns.len()]; n_rec],
+            status: vec![None; n_rec],
+        };
+        for (col, (role, field)) in layout.roles.iter().zip(&fields).enumerate() {
+            let field = field.trim();
+            match role {
+                Role::Timestep => {
+                    row.timestep = field
+                        .parse::<u64>()
+                        .map_err(|_| bad(col, "non-negative integer"))?
+                }
+                Role::Time if field.is_empty() => {}
+                Role::Time => row.time_s = Some(parse_number(field).ok_or(bad(col, "number"))?),
+                Role::Mode => row.key.mode = Some(field.to_string()),
+                Role::Parameter => row.key.parameter = Some(field.to_string()),
+                Role::Value => {
+                    row.value = Some(parse_number(field).ok_or(bad(col, "number"))?);
+                    row.key.value = Some(field.to_string());
+                }
+                Role::Status(m) => row.status[*m] = Some(field.to_string()),
+                Role::Text => {}
+                Role::Numeric { slot, mode, strict } => {
+                    let v = numeric_field(field, *strict, &mut is_text[*slot])
+                        .ok_or_else(|| bad(col, "number"))?;
+                    match mode {
+                        Some(m) => row.values[*m][*slot] = Some(v),
+                        None => row.values.iter_mut().for_each(|r| r[*slot] = Some(v)),
+                    }
+                }
+            }
+        }
+        Ok(row)
+    }
+
+    /// Append the row's records to `records` (wide: one per mode of `modes`, in header
+    /// order), each in its group of `groups`.
+    fn into_records(self, modes: &[String], groups: &mut Groups, records: &mut Vec<Record>) {
+        for (m, (values, status)) in self.values.into_iter().zip(self.status).enumerate() {
+            let mut key = self.key.clone();
+            if let Some(mode) = modes.get(m) {
+                key.mode = Some(mode.clone());
+            }
+            records.push(Record {
+                line: self.line,
+                timestep: self.timestep,
+                time_s: self.time_s,
+                group: groups.index_of(key, self.value),
+                values,
+                status,
+            });
+        }
+    }
 }
 
 /// The roles of a header's columns.

@@ -18,6 +18,21 @@ impl Mode {
         format!("{}:{}", self.cathode, self.anode)
     }
 
+    /// `CATHODE-ANODE`: the mode in file and directory names (`--vtk`, `--export-matrix`).
+    /// Two modes can share it when a surface name holds a `-` (`a-b:c`, `a:b-c`): writers
+    /// check with [`Mode::stems_collide`].
+    pub fn file_stem(&self) -> String {
+        format!("{}-{}", self.cathode, self.anode)
+    }
+
+    /// The first file stem that two of `modes` share, if any.
+    pub fn stems_collide(modes: &[Mode]) -> Option<String> {
+        let stems: Vec<String> = modes.iter().map(Mode::file_stem).collect();
+        (0..stems.len())
+            .find(|&k| stems[..k].contains(&stems[k]))
+            .map(|k| stems[k].clone())
+    }
+
     /// Parses `CATHODE:ANODE`: two non-empty surface names, one colon (else
     /// [`SceneError::ModeSyntax`]).
     pub fn parse(s: &str) -> Result<Mode, SceneError> {
@@ -52,6 +67,17 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn file_stems_and_their_collisions() {
+        let m = |s: &str| Mode::parse(s).unwrap();
+        assert_eq!(m("electrode:base").file_stem(), "electrode-base");
+        assert_eq!(Mode::stems_collide(&[m("a:b"), m("b:a")]), None);
+        assert_eq!(
+            Mode::stems_collide(&[m("x:y"), m("a-b:c"), m("a:b-c")]),
+            Some("a-b-c".to_string())
+        );
+    }
 
     #[test]
     fn modes_parse() {

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use rca_model::{DeepOverlapPolicy, ElasticProps, overlap_correction_factor};
 
-use crate::file::{RawElastic, RawScene, SceneError};
+use crate::file::{
+    RawDump, RawElastic, RawMaterial, RawNetwork, RawReport, RawScene, RawSurface, SceneError,
+};
 use crate::geometry::Geometry;
 
 /// Which files hold which dumps (`[dump]`).
@@ -218,303 +220,35 @@ impl Scene {
     }
 
     /// Parses and validates scene text; `path` is for messages.
+    ///
+    /// The sections are checked in this order, which decides the error reported when
+    /// several apply: `dump.dt`, materials, surfaces, mesh indices, report, report modes,
+    /// network (films included), the rest of `[dump]`.
     pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
         let raw: RawScene = toml::from_str(text).map_err(|e| SceneError::Parse {
             path: path.to_path_buf(),
             message: e.to_string().trim_end().replace('\n', "\n  "),
         })?;
-        let invalid = |message: String| SceneError::Invalid {
-            path: path.to_path_buf(),
-            message,
-        };
         if let Some(dt) = raw.dump.dt {
             positive(path, "dump.dt", dt)?;
         }
-        let mut materials = Vec::new();
-        let mut type_material = BTreeMap::new();
-        for (name, m) in &raw.materials {
-            let table = format!("materials.{name}");
-            if m.types.is_empty() {
-                return Err(invalid(format!(
-                    "{table}.types is empty; list the LIGGGHTS atom types of this material"
-                )));
-            }
-            for &t in &m.types {
-                if let Some(&other) = type_material.get(&t) {
-                    let other: &Material = &materials[other];
-                    return Err(invalid(format!(
-                        "atom type {t} is in both materials.{} and {table}",
-                        other.name
-                    )));
-                }
-                type_material.insert(t, materials.len());
-            }
-            let conductivity = m
-                .conductivity
-                .map(|s| positive(path, &format!("{table}.conductivity"), s))
-                .transpose()?;
-            let (sim, real) = elastic(
-                path,
-                &table,
-                &raw.simulation,
-                m.sim_youngs_modulus,
-                m.sim_poisson_ratio,
-                m.youngs_modulus,
-                m.poisson_ratio,
-            )?;
-            let radius = m
-                .radius
-                .map(|r| positive(path, &format!("{table}.radius"), r))
-                .transpose()?;
-            materials.push(Material {
-                name: name.clone(),
-                types: m.types.clone(),
-                conductivity,
-                radius,
-                sim,
-                real,
-            });
-        }
-        let mut surfaces = BTreeMap::new();
-        for (name, s) in &raw.surfaces {
-            let table = format!("surfaces.{name}");
-            let shapes: Vec<Geometry> = [
-                s.plane.map(Geometry::Plane),
-                s.electrode.map(Geometry::Electrode),
-                s.cylinder.map(Geometry::Cylinder),
-            ]
-            .into_iter()
-            .flatten()
-            .collect();
-            if shapes.len() > 1 {
-                return Err(invalid(format!(
-                    "{table} has {} shapes; give one of plane, electrode, cylinder",
-                    shapes.len()
-                )));
-            }
-            if shapes.is_empty() && s.mesh.is_none() {
-                return Err(invalid(format!(
-                    "{table} needs a shape (plane, electrode or cylinder) or a mesh index"
-                )));
-            }
-            let geometry = match shapes.first().copied() {
-                Some(Geometry::Plane(mut p)) => {
-                    let n =
-                        (p.normal[0].powi(2) + p.normal[1].powi(2) + p.normal[2].powi(2)).sqrt();
-                    if !(n.is_finite() && n > 0.0) || p.point.iter().any(|v| !v.is_finite()) {
-                        return Err(invalid(format!(
-                            "{table}.plane needs a finite point and a non-zero normal"
-                        )));
-                    }
-                    p.normal = p.normal.map(|c| c / n);
-                    Some(Geometry::Plane(p))
-                }
-                Some(Geometry::Electrode(e)) => {
-                    positive(path, &format!("{table}.electrode.radius"), e.radius)?;
-                    if !(e.tip_z.is_finite() && e.axis.iter().all(|v| v.is_finite())) {
-                        return Err(invalid(format!(
-                            "{table}.electrode needs finite axis and tip_z"
-                        )));
-                    }
-                    Some(Geometry::Electrode(e))
-                }
-                Some(Geometry::Cylinder(c)) => {
-                    positive(path, &format!("{table}.cylinder.radius"), c.radius)?;
-                    if !c.axis.iter().all(|v| v.is_finite()) {
-                        return Err(invalid(format!("{table}.cylinder needs a finite axis")));
-                    }
-                    Some(Geometry::Cylinder(c))
-                }
-                None => None,
-            };
-            let (sim, real) = elastic(
-                path,
-                &table,
-                &raw.simulation,
-                s.sim_youngs_modulus,
-                s.sim_poisson_ratio,
-                s.youngs_modulus,
-                s.poisson_ratio,
-            )?;
-            surfaces.insert(
-                name.clone(),
-                Surface {
-                    name: name.clone(),
-                    geometry,
-                    mesh: s.mesh,
-                    sim,
-                    real,
-                },
-            );
-        }
-        let mut meshes = BTreeMap::new();
-        for s in surfaces.values() {
-            if let Some(m) = s.mesh
-                && let Some(other) = meshes.insert(m, s.name.clone())
-            {
-                {
-                    return Err(invalid(format!(
-                        "mesh {m} is claimed by both surfaces.{other} and surfaces.{}",
-                        s.name
-                    )));
-                }
-            }
-        }
-        let report = Report {
-            length_scale: positive(path, "report.length_scale", raw.report.length_scale)?,
-            parallel: positive(path, "report.parallel", raw.report.parallel)?,
-            series: positive(path, "report.series", raw.report.series)?,
-        };
-        let mut report_modes = BTreeMap::new();
-        for (key, m) in &raw.report.modes {
-            let mode = crate::Mode::parse(key)
-                .map_err(|e| invalid(format!("report.modes.{key:?}: {e}")))?;
-            let (c, a) = (mode.cathode.as_str(), mode.anode.as_str());
-            for s in [c, a] {
-                if !surfaces.contains_key(s) {
-                    return Err(invalid(format!(
-                        "report.modes.{key:?}: no surface named {s:?}"
-                    )));
-                }
-            }
-            let table = format!("report.modes.{key:?}");
-            let get = |v: Option<f64>, d: f64, k: &str| {
-                positive(path, &format!("{table}.{k}"), v.unwrap_or(d))
-            };
-            report_modes.insert(
-                (c.to_string(), a.to_string()),
-                Report {
-                    length_scale: get(m.length_scale, report.length_scale, "length_scale")?,
-                    parallel: get(m.parallel, report.parallel, "parallel")?,
-                    series: get(m.series, report.series, "series")?,
-                },
-            );
-        }
-        let electrode_contact = match raw.network.electrode_contact.as_deref() {
-            None | Some("half") | Some("half_term") => ElectrodeContact::HalfTerm,
-            Some("ideal") => ElectrodeContact::Ideal,
-            Some(o) => {
-                return Err(invalid(format!(
-                    "network.electrode_contact = {o:?}; expected \"half\" or \"ideal\""
-                )));
-            }
-        };
-        let deep_overlap = match raw.network.deep_overlap.as_deref() {
-            None | Some("clamp") => DeepOverlapPolicy::Clamp,
-            Some("reject") => DeepOverlapPolicy::Reject,
-            Some(o) => {
-                return Err(invalid(format!(
-                    "network.deep_overlap = {o:?}; expected \"clamp\" or \"reject\""
-                )));
-            }
-        };
-        let holm_constriction = match raw.network.constriction.as_deref() {
-            None | Some("none") => false,
-            Some("holm") => true,
-            Some(o) => {
-                return Err(invalid(format!(
-                    "network.constriction = {o:?}; expected \"none\" or \"holm\""
-                )));
-            }
-        };
-        let mut films = BTreeMap::new();
-        for (key, &rho) in &raw.network.films {
-            let table = format!("network.films.{key:?}");
-            let Some((a, b)) = key.split_once(':') else {
-                return Err(invalid(format!(
-                    "{table}: name a film as \"MATERIAL:MATERIAL\" or \"MATERIAL:SURFACE\""
-                )));
-            };
-            let is_material = |n: &str| raw.materials.contains_key(n);
-            if !is_material(a) {
-                return Err(invalid(format!("{table}: no material named {a:?}")));
-            }
-            if !is_material(b) && !surfaces.contains_key(b) {
-                return Err(invalid(format!(
-                    "{table}: no material or surface named {b:?}"
-                )));
-            }
-            if !(rho.is_finite() && rho >= 0.0) {
-                return Err(invalid(format!(
-                    "{table} must be a film resistivity ≥ 0 in Ω·m², got {rho}"
-                )));
-            }
-            for k in [
-                (a.to_string(), b.to_string()),
-                (b.to_string(), a.to_string()),
-            ] {
-                if films.insert(k, rho).is_some() && a != b {
-                    return Err(invalid(format!(
-                        "{table}: the film between {a} and {b} is given twice"
-                    )));
-                }
-            }
-        }
-        let tol = raw.network.contact_mismatch_tolerance.unwrap_or(1e-3);
-        positive(path, "network.contact_mismatch_tolerance", tol)?;
-        let d = raw.dump;
-        let mut periodic = [false; 3];
-        for a in d.periodic.iter().flatten() {
-            match a.as_str() {
-                "x" => periodic[0] = true,
-                "y" => periodic[1] = true,
-                "z" => periodic[2] = true,
-                other => {
-                    return Err(invalid(format!(
-                        "dump.periodic: unknown axis {other:?}; give some of \"x\", \"y\", \"z\""
-                    )));
-                }
-            }
-        }
-        for (kw, files, name) in [
-            (&d.pair_keywords, &d.pair_contacts, "pair"),
-            (&d.wall_keywords, &d.wall_contacts, "wall"),
-        ] {
-            if kw.is_some() && files.is_none() {
-                return Err(invalid(format!(
-                    "dump.{name}_keywords is given but dump.{name}_contacts is not; name the {name} contact dump files or remove the keywords"
-                )));
-            }
-        }
-        if d.wall_contacts.is_none()
-            && let Some(s) = surfaces.values().find(|s| s.geometry.is_none())
-        {
-            return Err(invalid(format!(
-                "surfaces.{} is given only by a mesh index, so it needs the wall contact dump: set dump.wall_contacts (or give the surface a shape)",
-                s.name
-            )));
-        }
-
+        let (materials, type_material) = parse_materials(path, &raw)?;
+        let surfaces = parse_surfaces(path, &raw)?;
+        check_meshes_unique(path, &surfaces)?;
+        let report = parse_report(path, &raw.report)?;
+        let report_modes = parse_report_modes(path, &raw.report, report, &surfaces)?;
+        let (network, films) = parse_network(path, &raw.network, &raw.materials, &surfaces)?;
+        let dump = parse_dump(path, raw.dump, &surfaces)?;
         Ok(Scene {
             path: path.to_path_buf(),
-            dump: DumpSpec {
-                dt: d.dt,
-                atoms: d.atoms,
-                pair_contacts: d.pair_contacts,
-                pair_keywords: d.pair_keywords,
-                wall_contacts: d.wall_contacts,
-                periodic,
-                wall_keywords: d.wall_keywords,
-            },
+            dump,
             materials,
             surfaces,
             report,
             report_modes,
-            network: NetworkSpec {
-                electrode_contact,
-                deep_overlap,
-                contact_mismatch_tolerance: tol,
-                holm_constriction,
-            },
+            network,
             films,
-            type_table: {
-                let max = type_material.keys().copied().filter(|&t| t < 4096).max();
-                let mut table = vec![u32::MAX; max.map_or(0, |m| m as usize + 1)];
-                for (&t, &m) in type_material.range(..4096) {
-                    table[t as usize] = m as u32;
-                }
-                table
-            },
+            type_table: type_table(&type_material),
             type_material,
         })
     }
@@ -594,6 +328,436 @@ impl Scene {
             _ => 1.0,
         }
     }
+}
+
+/// A [`SceneError::Invalid`] about the file `path`.
+fn invalid(path: &Path, message: String) -> SceneError {
+    SceneError::Invalid {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+/// Film resistivities in Ω·m² by contact kind, as [`Scene`] keeps them.
+type Films = BTreeMap<(String, String), f64>;
+
+/// `[materials.*]` in name order, and the index into them of each atom type. A type may
+/// belong to one material only.
+fn parse_materials(
+    path: &Path,
+    raw: &RawScene,
+) -> Result<(Vec<Material>, BTreeMap<u32, usize>), SceneError> {
+    let mut materials = Vec::new();
+    let mut type_material = BTreeMap::new();
+    for (name, m) in &raw.materials {
+        let table = format!("materials.{name}");
+        if m.types.is_empty() {
+            return Err(invalid(
+                path,
+                format!("{table}.types is empty; list the LIGGGHTS atom types of this material"),
+            ));
+        }
+        for &t in &m.types {
+            if let Some(&other) = type_material.get(&t) {
+                let other: &Material = &materials[other];
+                return Err(invalid(
+                    path,
+                    format!(
+                        "atom type {t} is in both materials.{} and {table}",
+                        other.name
+                    ),
+                ));
+            }
+            type_material.insert(t, materials.len());
+        }
+        materials.push(parse_material(path, &table, name, m, &raw.simulation)?);
+    }
+    Ok((materials, type_material))
+}
+
+/// One material table (`table` = `materials.NAME`), its atom types already checked:
+/// conductivity in S/m, moduli in Pa (`simulation` = `[simulation]`, the DEM's defaults),
+/// radius in m.
+fn parse_material(
+    path: &Path,
+    table: &str,
+    name: &str,
+    m: &RawMaterial,
+    simulation: &RawElastic,
+) -> Result<Material, SceneError> {
+    let conductivity = m
+        .conductivity
+        .map(|s| positive(path, &format!("{table}.conductivity"), s))
+        .transpose()?;
+    let (sim, real) = elastic(
+        path,
+        table,
+        simulation,
+        m.sim_youngs_modulus,
+        m.sim_poisson_ratio,
+        m.youngs_modulus,
+        m.poisson_ratio,
+    )?;
+    let radius = m
+        .radius
+        .map(|r| positive(path, &format!("{table}.radius"), r))
+        .transpose()?;
+    Ok(Material {
+        name: name.to_string(),
+        types: m.types.clone(),
+        conductivity,
+        radius,
+        sim,
+        real,
+    })
+}
+
+/// `[surfaces.*]` by name: shape, mesh index and moduli (Pa) of each.
+fn parse_surfaces(path: &Path, raw: &RawScene) -> Result<BTreeMap<String, Surface>, SceneError> {
+    let mut surfaces = BTreeMap::new();
+    for (name, s) in &raw.surfaces {
+        let table = format!("surfaces.{name}");
+        let geometry = surface_geometry(path, &table, s)?;
+        let (sim, real) = elastic(
+            path,
+            &table,
+            &raw.simulation,
+            s.sim_youngs_modulus,
+            s.sim_poisson_ratio,
+            s.youngs_modulus,
+            s.poisson_ratio,
+        )?;
+        surfaces.insert(
+            name.clone(),
+            Surface {
+                name: name.clone(),
+                geometry,
+                mesh: s.mesh,
+                sim,
+                real,
+            },
+        );
+    }
+    Ok(surfaces)
+}
+
+/// The analytic shape of a surface table (`table` = `surfaces.NAME`), checked, or `None`
+/// for a surface given only by a mesh index. At most one shape, and a shape or a mesh.
+fn surface_geometry(
+    path: &Path,
+    table: &str,
+    s: &RawSurface,
+) -> Result<Option<Geometry>, SceneError> {
+    let shapes: Vec<Geometry> = [
+        s.plane.map(Geometry::Plane),
+        s.electrode.map(Geometry::Electrode),
+        s.cylinder.map(Geometry::Cylinder),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if shapes.len() > 1 {
+        return Err(invalid(
+            path,
+            format!(
+                "{table} has {} shapes; give one of plane, electrode, cylinder",
+                shapes.len()
+            ),
+        ));
+    }
+    if shapes.is_empty() && s.mesh.is_none() {
+        return Err(invalid(
+            path,
+            format!("{table} needs a shape (plane, electrode or cylinder) or a mesh index"),
+        ));
+    }
+    shapes
+        .first()
+        .map(|&g| checked_shape(path, table, g))
+        .transpose()
+}
+
+/// A shape with finite numbers and positive radii (m); a plane's normal is made unit.
+fn checked_shape(path: &Path, table: &str, shape: Geometry) -> Result<Geometry, SceneError> {
+    match shape {
+        Geometry::Plane(mut p) => {
+            let n = (p.normal[0].powi(2) + p.normal[1].powi(2) + p.normal[2].powi(2)).sqrt();
+            if !(n.is_finite() && n > 0.0) || p.point.iter().any(|v| !v.is_finite()) {
+                return Err(invalid(
+                    path,
+                    format!("{table}.plane needs a finite point and a non-zero normal"),
+                ));
+            }
+            p.normal = p.normal.map(|c| c / n);
+            Ok(Geometry::Plane(p))
+        }
+        Geometry::Electrode(e) => {
+            positive(path, &format!("{table}.electrode.radius"), e.radius)?;
+            if !(e.tip_z.is_finite() && e.axis.iter().all(|v| v.is_finite())) {
+                return Err(invalid(
+                    path,
+                    format!("{table}.electrode needs finite axis and tip_z"),
+                ));
+            }
+            Ok(Geometry::Electrode(e))
+        }
+        Geometry::Cylinder(c) => {
+            positive(path, &format!("{table}.cylinder.radius"), c.radius)?;
+            if !c.axis.iter().all(|v| v.is_finite()) {
+                return Err(invalid(
+                    path,
+                    format!("{table}.cylinder needs a finite axis"),
+                ));
+            }
+            Ok(Geometry::Cylinder(c))
+        }
+    }
+}
+
+/// Refuses a mesh index claimed by two surfaces (the second in name order is named last).
+fn check_meshes_unique(
+    path: &Path,
+    surfaces: &BTreeMap<String, Surface>,
+) -> Result<(), SceneError> {
+    let mut meshes = BTreeMap::new();
+    for s in surfaces.values() {
+        if let Some(m) = s.mesh
+            && let Some(other) = meshes.insert(m, s.name.clone())
+        {
+            return Err(invalid(
+                path,
+                format!(
+                    "mesh {m} is claimed by both surfaces.{other} and surfaces.{}",
+                    s.name
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `[report]`: the default full-furnace factors.
+fn parse_report(path: &Path, r: &RawReport) -> Result<Report, SceneError> {
+    Ok(Report {
+        length_scale: positive(path, "report.length_scale", r.length_scale)?,
+        parallel: positive(path, "report.parallel", r.parallel)?,
+        series: positive(path, "report.series", r.series)?,
+    })
+}
+
+/// `[report.modes."CATHODE:ANODE"]` by `(cathode, anode)`: each names two surfaces of the
+/// scene, and keys it does not give are taken from `report`.
+fn parse_report_modes(
+    path: &Path,
+    r: &RawReport,
+    report: Report,
+    surfaces: &BTreeMap<String, Surface>,
+) -> Result<BTreeMap<(String, String), Report>, SceneError> {
+    let mut report_modes = BTreeMap::new();
+    for (key, m) in &r.modes {
+        let mode = crate::Mode::parse(key)
+            .map_err(|e| invalid(path, format!("report.modes.{key:?}: {e}")))?;
+        let (c, a) = (mode.cathode.as_str(), mode.anode.as_str());
+        for s in [c, a] {
+            if !surfaces.contains_key(s) {
+                return Err(invalid(
+                    path,
+                    format!("report.modes.{key:?}: no surface named {s:?}"),
+                ));
+            }
+        }
+        if c == a {
+            let e = SceneError::SameSurface(c.to_string());
+            return Err(invalid(path, format!("report.modes.{key:?}: {e}")));
+        }
+        let table = format!("report.modes.{key:?}");
+        let get = |v: Option<f64>, d: f64, k: &str| {
+            positive(path, &format!("{table}.{k}"), v.unwrap_or(d))
+        };
+        report_modes.insert(
+            (c.to_string(), a.to_string()),
+            Report {
+                length_scale: get(m.length_scale, report.length_scale, "length_scale")?,
+                parallel: get(m.parallel, report.parallel, "parallel")?,
+                series: get(m.series, report.series, "series")?,
+            },
+        );
+    }
+    Ok(report_modes)
+}
+
+/// `[network]`: the contact options, then `[network.films]` (checked before
+/// `contact_mismatch_tolerance`), against the scene's `materials` and `surfaces`.
+fn parse_network(
+    path: &Path,
+    n: &RawNetwork,
+    materials: &BTreeMap<String, RawMaterial>,
+    surfaces: &BTreeMap<String, Surface>,
+) -> Result<(NetworkSpec, Films), SceneError> {
+    let electrode_contact = match n.electrode_contact.as_deref() {
+        None | Some("half") | Some("half_term") => ElectrodeContact::HalfTerm,
+        Some("ideal") => ElectrodeContact::Ideal,
+        Some(o) => {
+            return Err(invalid(
+                path,
+                format!("network.electrode_contact = {o:?}; expected \"half\" or \"ideal\""),
+            ));
+        }
+    };
+    let deep_overlap = match n.deep_overlap.as_deref() {
+        None | Some("clamp") => DeepOverlapPolicy::Clamp,
+        Some("reject") => DeepOverlapPolicy::Reject,
+        Some(o) => {
+            return Err(invalid(
+                path,
+                format!("network.deep_overlap = {o:?}; expected \"clamp\" or \"reject\""),
+            ));
+        }
+    };
+    let holm_constriction = match n.constriction.as_deref() {
+        None | Some("none") => false,
+        Some("holm") => true,
+        Some(o) => {
+            return Err(invalid(
+                path,
+                format!("network.constriction = {o:?}; expected \"none\" or \"holm\""),
+            ));
+        }
+    };
+    let films = parse_films(path, &n.films, materials, surfaces)?;
+    let tol = n.contact_mismatch_tolerance.unwrap_or(1e-3);
+    positive(path, "network.contact_mismatch_tolerance", tol)?;
+    let network = NetworkSpec {
+        electrode_contact,
+        deep_overlap,
+        contact_mismatch_tolerance: tol,
+        holm_constriction,
+    };
+    Ok((network, films))
+}
+
+/// `[network.films]`: each `"MATERIAL:MATERIAL"` or `"MATERIAL:SURFACE"` with its areal
+/// resistivity in Ω·m² (≥ 0), stored under both orders of the pair; a pair given twice
+/// (in either order) is refused.
+fn parse_films(
+    path: &Path,
+    raw_films: &BTreeMap<String, f64>,
+    materials: &BTreeMap<String, RawMaterial>,
+    surfaces: &BTreeMap<String, Surface>,
+) -> Result<Films, SceneError> {
+    let mut films = BTreeMap::new();
+    for (key, &rho) in raw_films {
+        let table = format!("network.films.{key:?}");
+        let Some((a, b)) = key.split_once(':') else {
+            return Err(invalid(
+                path,
+                format!("{table}: name a film as \"MATERIAL:MATERIAL\" or \"MATERIAL:SURFACE\""),
+            ));
+        };
+        let is_material = |n: &str| materials.contains_key(n);
+        if !is_material(a) {
+            return Err(invalid(path, format!("{table}: no material named {a:?}")));
+        }
+        if !is_material(b) && !surfaces.contains_key(b) {
+            return Err(invalid(
+                path,
+                format!("{table}: no material or surface named {b:?}"),
+            ));
+        }
+        if !(rho.is_finite() && rho >= 0.0) {
+            return Err(invalid(
+                path,
+                format!("{table} must be a film resistivity ≥ 0 in Ω·m², got {rho}"),
+            ));
+        }
+        for k in [
+            (a.to_string(), b.to_string()),
+            (b.to_string(), a.to_string()),
+        ] {
+            if films.insert(k, rho).is_some() && a != b {
+                return Err(invalid(
+                    path,
+                    format!("{table}: the film between {a} and {b} is given twice"),
+                ));
+            }
+        }
+    }
+    Ok(films)
+}
+
+/// `[dump]` (its `dt` is checked first, in [`Scene::parse`]): periodic axes, keywords only
+/// with their contact files, and the wall contact dump whenever a surface has no shape.
+fn parse_dump(
+    path: &Path,
+    d: RawDump,
+    surfaces: &BTreeMap<String, Surface>,
+) -> Result<DumpSpec, SceneError> {
+    let periodic = periodic_axes(path, d.periodic.as_deref())?;
+    for (kw, files, name) in [
+        (&d.pair_keywords, &d.pair_contacts, "pair"),
+        (&d.wall_keywords, &d.wall_contacts, "wall"),
+    ] {
+        if kw.is_some() && files.is_none() {
+            return Err(invalid(
+                path,
+                format!(
+                    "dump.{name}_keywords is given but dump.{name}_contacts is not; name the {name} contact dump files or remove the keywords"
+                ),
+            ));
+        }
+    }
+    if d.wall_contacts.is_none()
+        && let Some(s) = surfaces.values().find(|s| s.geometry.is_none())
+    {
+        return Err(invalid(
+            path,
+            format!(
+                "surfaces.{} is given only by a mesh index, so it needs the wall contact dump: set dump.wall_contacts (or give the surface a shape)",
+                s.name
+            ),
+        ));
+    }
+    Ok(DumpSpec {
+        dt: d.dt,
+        atoms: d.atoms,
+        pair_contacts: d.pair_contacts,
+        pair_keywords: d.pair_keywords,
+        wall_contacts: d.wall_contacts,
+        wall_keywords: d.wall_keywords,
+        periodic,
+    })
+}
+
+/// `dump.periodic` as `[x, y, z]` flags; no list = none periodic.
+fn periodic_axes(path: &Path, axes: Option<&[String]>) -> Result<[bool; 3], SceneError> {
+    let mut periodic = [false; 3];
+    for a in axes.into_iter().flatten() {
+        match a.as_str() {
+            "x" => periodic[0] = true,
+            "y" => periodic[1] = true,
+            "z" => periodic[2] = true,
+            other => {
+                return Err(invalid(
+                    path,
+                    format!(
+                        "dump.periodic: unknown axis {other:?}; give some of \"x\", \"y\", \"z\""
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(periodic)
+}
+
+/// [`Scene`]'s `type_table`: the material index of each atom type below 4096, `u32::MAX`
+/// for a type of no material; as long as the largest such type needs.
+fn type_table(type_material: &BTreeMap<u32, usize>) -> Vec<u32> {
+    let max = type_material.keys().copied().filter(|&t| t < 4096).max();
+    let mut table = vec![u32::MAX; max.map_or(0, |m| m as usize + 1)];
+    for (&t, &m) in type_material.range(..4096) {
+        table[t as usize] = m as u32;
+    }
+    table
 }
 
 #[cfg(test)]
@@ -700,6 +864,14 @@ series = 2
             .to_string();
             assert!(e.contains("CATHODE:ANODE"), "{bad}: {e}");
         }
+        // A mode from a surface to itself is refused here as by `check_modes`.
+        let e = parse(&format!("{surfaces}[report.modes.\"a:a\"]\nparallel = 2\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.ends_with("report.modes.\"a:a\": cathode and anode are both \"a\"; name two different surfaces"),
+            "{e}"
+        );
     }
 
     #[test]

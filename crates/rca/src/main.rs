@@ -10,6 +10,7 @@ macro_rules! say {
     }};
 }
 
+mod dem_cmd;
 #[cfg(feature = "mpi")]
 mod mpi_run;
 mod output;
@@ -81,7 +82,7 @@ enum Command {
     Furnace(FurnaceArgs),
     /// Run the native DEM reference on a scene written by `rca furnace`, writing
     /// LIGGGHTS-format dumps that `rca process` reads.
-    Dem(rca_dem::cli::DemArgs),
+    Dem(dem_cmd::DemArgs),
 }
 
 #[derive(Args)]
@@ -176,7 +177,7 @@ fn main() -> ExitCode {
         Command::Summary(a) => report_cmd::summary(a).map(|()| ExitCode::SUCCESS),
         Command::Plot(a) => report_cmd::plot(a).map(|()| ExitCode::SUCCESS),
         Command::Furnace(a) => furnace(a).map(|()| ExitCode::SUCCESS),
-        Command::Dem(a) => rca_dem::cli::main(a).map(|()| ExitCode::SUCCESS),
+        Command::Dem(a) => dem_cmd::main(a).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

@@ -68,6 +68,27 @@ impl World {
         })
     }
 
+    /// A rank other than 0: sends its frames as they come, then how its run ended.
+    fn send_to_root(&self, rx: Receiver<Chunk>, finish: impl FnOnce() -> (Ending, usize, usize)) {
+        let root = self.world.process_at_rank(0);
+        for (step, bytes) in rx {
+            let mut msg = Vec::with_capacity(9 + bytes.len());
+            msg.push(FRAME);
+            msg.extend_from_slice(&step.to_le_bytes());
+            msg.extend_from_slice(&bytes);
+            root.send(&msg[..]);
+        }
+        let (ending, failed, rows) = finish();
+        let mut msg = vec![match ending {
+            Ending::Complete => DONE,
+            Ending::Interrupted => STOPPED,
+            Ending::Failed => FAILED,
+        }];
+        msg.extend_from_slice(&(failed as u64).to_le_bytes());
+        msg.extend_from_slice(&(rows as u64).to_le_bytes());
+        root.send(&msg[..]);
+    }
+
     /// Moves this rank's frames (`rx`, closed when its run ends) to rank 0 and, on rank 0,
     /// writes `header` and then every rank's frames in timestep order into `out` as they
     /// become contiguous. `finish` is called once `rx` is closed and returns how this rank's
@@ -80,24 +101,8 @@ impl World {
         header: &[u8],
         out: &mut dyn Write,
     ) -> Result<Others> {
-        let root = self.world.process_at_rank(0);
         if self.rank != 0 {
-            for (step, bytes) in rx {
-                let mut msg = Vec::with_capacity(9 + bytes.len());
-                msg.push(FRAME);
-                msg.extend_from_slice(&step.to_le_bytes());
-                msg.extend_from_slice(&bytes);
-                root.send(&msg[..]);
-            }
-            let (ending, failed, rows) = finish();
-            let mut msg = vec![match ending {
-                Ending::Complete => DONE,
-                Ending::Interrupted => STOPPED,
-                Ending::Failed => FAILED,
-            }];
-            msg.extend_from_slice(&(failed as u64).to_le_bytes());
-            msg.extend_from_slice(&(rows as u64).to_le_bytes());
-            root.send(&msg[..]);
+            self.send_to_root(rx, finish);
             return Ok(Others::default());
         }
         out.write_all(header).context("writing the CSV")?;

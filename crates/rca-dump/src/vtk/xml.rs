@@ -95,39 +95,21 @@ fn scalar(name: &str) -> Option<Scalar> {
     })
 }
 
+/// Reads the XML of a VTK file: its type and encoding, the `DataArray`s of each `Piece` with
+/// their text, the multiblock `DataSet`s, and where the appended data starts.
 fn parse(bytes: &[u8], path: &Path) -> Result<Parsed, DumpError> {
     // Appended raw data is not XML: parse up to it, and find the data after its `_`.
     let cut = memchr::memmem::find(bytes, b"<AppendedData");
     let head = &bytes[..cut.unwrap_or(bytes.len())];
-    let mut appended = None;
-    if let Some(at) = cut {
-        let tag_end = memchr::memchr(b'>', &bytes[at..])
-            .map(|k| at + k + 1)
-            .ok_or_else(|| err(path, "unterminated <AppendedData> tag"))?;
-        let tag = String::from_utf8_lossy(&bytes[at..tag_end]);
-        let base64 = !tag.contains("encoding=\"raw\"");
-        let us = memchr::memchr(b'_', &bytes[tag_end..])
-            .map(|k| tag_end + k + 1)
-            .ok_or_else(|| err(path, "<AppendedData> without its `_` marker"))?;
-        appended = Some((us, base64));
-    }
+    let appended = cut.map(|at| appended_start(bytes, at, path)).transpose()?;
     let mut reader = quick_xml::Reader::from_reader(head);
     let mut buf = Vec::new();
-    let mut out = Parsed {
-        kind: String::new(),
-        enc: Enc {
-            big: false,
-            header: Scalar::U32,
-            compressor: Compressor::None,
-        },
-        pieces: Vec::new(),
-        datasets: Vec::new(),
-        appended,
+    let mut out = Parsed::new(appended);
+    let mut walk = Walk {
+        place: Place::Other,
+        current: None,
+        inner: 0,
     };
-    let mut place = Place::Other;
-    let mut current: Option<Raw> = None;
-    // Depth inside the current DataArray (its InformationKey children carry no data).
-    let mut inner = 0usize;
     loop {
         let ev = match reader.read_event_into(&mut buf) {
             Ok(ev) => ev,
@@ -144,99 +126,12 @@ fn parse(bytes: &[u8], path: &Path) -> Result<Parsed, DumpError> {
             }
         };
         match ev {
-            Event::Start(e) | Event::Empty(e) if current.is_some() => {
-                let _ = e;
-                inner += 1;
-            }
             Event::Start(ref e) | Event::Empty(ref e) => {
                 let empty = matches!(ev, Event::Empty(_));
-                match e.name().as_ref() {
-                    b"VTKFile" => {
-                        out.kind = attr(e, b"type").unwrap_or_default();
-                        out.enc.big = attr(e, b"byte_order").as_deref() == Some("BigEndian");
-                        out.enc.header = match attr(e, b"header_type").as_deref() {
-                            Some("UInt64") => Scalar::U64,
-                            _ => Scalar::U32,
-                        };
-                        out.enc.compressor = match attr(e, b"compressor").as_deref() {
-                            None | Some("") => Compressor::None,
-                            Some("vtkZLibDataCompressor") => Compressor::Zlib,
-                            Some("vtkLZ4DataCompressor") => Compressor::Lz4,
-                            Some(other) => {
-                                return Err(err(
-                                    path,
-                                    format!(
-                                        "arrays compressed by {other}: rca reads uncompressed, zlib and LZ4 (LIGGGHTS: dump_modify … compressor zlib)"
-                                    ),
-                                ));
-                            }
-                        };
-                    }
-                    b"Piece" => out.pieces.push(Vec::new()),
-                    b"Points" => place = Place::Points,
-                    b"PointData" => place = Place::PointData,
-                    b"Coordinates" => place = Place::Coordinates,
-                    b"CellData" => place = Place::CellData,
-                    b"Verts" | b"Lines" | b"Strips" | b"Polys" | b"Cells" => place = Place::Other,
-                    b"DataSet" => {
-                        if let Some(f) = attr(e, b"file") {
-                            out.datasets.push((attr(e, b"name").unwrap_or_default(), f));
-                        }
-                    }
-                    b"DataArray" => {
-                        let tname = attr(e, b"type").unwrap_or_default();
-                        let ty = scalar(&tname).ok_or_else(|| {
-                            err(path, format!("DataArray of unknown type {tname:?}"))
-                        })?;
-                        let format = match attr(e, b"format").as_deref() {
-                            Some("binary") => Format::Binary,
-                            Some("appended") => Format::Appended(
-                                attr(e, b"offset")
-                                    .and_then(|o| o.trim().parse().ok())
-                                    .ok_or_else(|| {
-                                        err(path, "appended DataArray without an offset")
-                                    })?,
-                            ),
-                            _ => Format::Ascii,
-                        };
-                        let raw = Raw {
-                            ty,
-                            name: attr(e, b"Name").unwrap_or_default(),
-                            ncomp: attr(e, b"NumberOfComponents")
-                                .and_then(|n| n.trim().parse().ok())
-                                .unwrap_or(1),
-                            format,
-                            text: Vec::new(),
-                            place,
-                        };
-                        if empty {
-                            push(&mut out, raw);
-                        } else {
-                            current = Some(raw);
-                            inner = 0;
-                        }
-                    }
-                    _ => {}
-                }
+                walk.start(e, empty, &mut out, path)?;
             }
-            Event::Text(t) if inner == 0 => {
-                if let Some(c) = current.as_mut() {
-                    c.text.extend_from_slice(&t);
-                }
-            }
-            Event::End(e) => {
-                if current.is_some() {
-                    if inner > 0 {
-                        inner -= 1;
-                    } else if e.name().as_ref() == b"DataArray"
-                        && let Some(c) = current.take()
-                    {
-                        push(&mut out, c);
-                    }
-                } else if matches!(e.name().as_ref(), b"Points" | b"PointData" | b"Coordinates") {
-                    place = Place::Other;
-                }
-            }
+            Event::Text(t) => walk.text(&t),
+            Event::End(e) => walk.end(e.name().as_ref(), &mut out),
             Event::Eof => break,
             _ => {}
         }
@@ -246,6 +141,169 @@ fn parse(bytes: &[u8], path: &Path) -> Result<Parsed, DumpError> {
         return Err(err(path, "an XML file without a <VTKFile> element"));
     }
     Ok(out)
+}
+
+/// Where the data of the `<AppendedData` element at `bytes[at..]` starts (just after its `_`
+/// marker), and whether it is base64 (anything but `encoding="raw"`).
+fn appended_start(bytes: &[u8], at: usize, path: &Path) -> Result<(usize, bool), DumpError> {
+    let tag_end = memchr::memchr(b'>', &bytes[at..])
+        .map(|k| at + k + 1)
+        .ok_or_else(|| err(path, "unterminated <AppendedData> tag"))?;
+    let tag = String::from_utf8_lossy(&bytes[at..tag_end]);
+    let base64 = !tag.contains("encoding=\"raw\"");
+    let us = memchr::memchr(b'_', &bytes[tag_end..])
+        .map(|k| tag_end + k + 1)
+        .ok_or_else(|| err(path, "<AppendedData> without its `_` marker"))?;
+    Ok((us, base64))
+}
+
+impl Parsed {
+    /// Nothing read yet: no type, uncompressed little-endian arrays with 32-bit headers (the
+    /// defaults until a `VTKFile` element says otherwise), and the appended data's start.
+    fn new(appended: Option<(usize, bool)>) -> Self {
+        Parsed {
+            kind: String::new(),
+            enc: Enc {
+                big: false,
+                header: Scalar::U32,
+                compressor: Compressor::None,
+            },
+            pieces: Vec::new(),
+            datasets: Vec::new(),
+            appended,
+        }
+    }
+}
+
+/// Where [`parse`]'s walk through the XML events stands.
+struct Walk {
+    /// The section a `DataArray` starting now belongs to.
+    place: Place,
+    /// The `DataArray` whose text is being read.
+    current: Option<Raw>,
+    /// Depth inside the current DataArray (its InformationKey children carry no data).
+    inner: usize,
+}
+
+impl Walk {
+    /// A start element, or an empty one (`empty`: no text and no end event follow).
+    fn start(
+        &mut self,
+        e: &BytesStart,
+        empty: bool,
+        out: &mut Parsed,
+        path: &Path,
+    ) -> Result<(), DumpError> {
+        if self.current.is_some() {
+            self.inner += 1;
+            return Ok(());
+        }
+        match e.name().as_ref() {
+            b"VTKFile" => {
+                out.kind = attr(e, b"type").unwrap_or_default();
+                out.enc = encoding(e, path)?;
+            }
+            b"Piece" => out.pieces.push(Vec::new()),
+            b"Points" => self.place = Place::Points,
+            b"PointData" => self.place = Place::PointData,
+            b"Coordinates" => self.place = Place::Coordinates,
+            b"CellData" => self.place = Place::CellData,
+            b"Verts" | b"Lines" | b"Strips" | b"Polys" | b"Cells" => self.place = Place::Other,
+            b"DataSet" => {
+                if let Some(f) = attr(e, b"file") {
+                    out.datasets.push((attr(e, b"name").unwrap_or_default(), f));
+                }
+            }
+            b"DataArray" => {
+                let raw = data_array(e, self.place, path)?;
+                if empty {
+                    push(out, raw);
+                } else {
+                    self.current = Some(raw);
+                    self.inner = 0;
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Text: the current `DataArray`'s own (not its children's) is kept.
+    fn text(&mut self, t: &[u8]) {
+        if self.inner == 0
+            && let Some(c) = self.current.as_mut()
+        {
+            c.text.extend_from_slice(t);
+        }
+    }
+
+    /// The end of element `name`: of the current `DataArray` (which is then complete), of one
+    /// of its children, or of a section.
+    fn end(&mut self, name: &[u8], out: &mut Parsed) {
+        if self.current.is_some() {
+            if self.inner > 0 {
+                self.inner -= 1;
+            } else if name == b"DataArray"
+                && let Some(c) = self.current.take()
+            {
+                push(out, c);
+            }
+        } else if matches!(name, b"Points" | b"PointData" | b"Coordinates") {
+            self.place = Place::Other;
+        }
+    }
+}
+
+/// The encoding a `VTKFile` element declares: byte order, header integers, compressor.
+fn encoding(e: &BytesStart, path: &Path) -> Result<Enc, DumpError> {
+    let compressor = match attr(e, b"compressor").as_deref() {
+        None | Some("") => Compressor::None,
+        Some("vtkZLibDataCompressor") => Compressor::Zlib,
+        Some("vtkLZ4DataCompressor") => Compressor::Lz4,
+        Some(other) => {
+            return Err(err(
+                path,
+                format!(
+                    "arrays compressed by {other}: rca reads uncompressed, zlib and LZ4 (LIGGGHTS: dump_modify … compressor zlib)"
+                ),
+            ));
+        }
+    };
+    Ok(Enc {
+        big: attr(e, b"byte_order").as_deref() == Some("BigEndian"),
+        header: match attr(e, b"header_type").as_deref() {
+            Some("UInt64") => Scalar::U64,
+            _ => Scalar::U32,
+        },
+        compressor,
+    })
+}
+
+/// The `DataArray` element `e` in section `place`: its type, name, components and format,
+/// with its text still to come.
+fn data_array(e: &BytesStart, place: Place, path: &Path) -> Result<Raw, DumpError> {
+    let tname = attr(e, b"type").unwrap_or_default();
+    let ty =
+        scalar(&tname).ok_or_else(|| err(path, format!("DataArray of unknown type {tname:?}")))?;
+    let format = match attr(e, b"format").as_deref() {
+        Some("binary") => Format::Binary,
+        Some("appended") => Format::Appended(
+            attr(e, b"offset")
+                .and_then(|o| o.trim().parse().ok())
+                .ok_or_else(|| err(path, "appended DataArray without an offset"))?,
+        ),
+        _ => Format::Ascii,
+    };
+    Ok(Raw {
+        ty,
+        name: attr(e, b"Name").unwrap_or_default(),
+        ncomp: attr(e, b"NumberOfComponents")
+            .and_then(|n| n.trim().parse().ok())
+            .unwrap_or(1),
+        format,
+        text: Vec::new(),
+        place,
+    })
 }
 
 fn push(out: &mut Parsed, raw: Raw) {

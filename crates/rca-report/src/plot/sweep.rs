@@ -15,7 +15,7 @@ use super::timeseries::{check_axis, min_max, padded};
 use super::{PlotReport, SkipCounts, palette, tick_label_width};
 use crate::ReportError;
 use crate::stats::Stats;
-use crate::table::Table;
+use crate::table::{Record, Table};
 use crate::window::Window;
 
 /// Decades of swept values beyond which the x-axis is logarithmic.
@@ -68,81 +68,12 @@ pub(crate) fn prepare(
     units: &[(String, String)],
 ) -> Result<Sweep, ReportError> {
     let picked = table.select(window)?;
-    let window_text = if picked.iter().all(|r| r.time_s.is_some()) {
-        let t: Vec<f64> = picked.iter().filter_map(|r| r.time_s).collect();
-        let (lo, hi) = min_max(&t);
-        format!("{}–{} s", tick(lo), tick(hi))
-    } else {
-        let lo = picked.iter().map(|r| r.timestep).min().unwrap_or_default();
-        let hi = picked.iter().map(|r| r.timestep).max().unwrap_or_default();
-        format!("timesteps {lo}–{hi}")
-    };
-    let mut modes: Vec<String> = Vec::new();
-    let mut panels: Vec<Panel> = Vec::new();
-    let mut skipped = Vec::new();
-    let mut max_abs = 0.0f64;
-    for (g, group) in table.groups.iter().enumerate() {
-        let (Some(parameter), Some(value)) = (&group.key.parameter, group.value) else {
-            continue;
-        };
-        let mode = group.mode_label().to_string();
-        let mut counts = SkipCounts::default();
-        let mut values = Vec::new();
-        for r in picked.iter().filter(|r| r.group == g) {
-            let Some(v) = r.values[column] else { continue };
-            if !v.is_finite() {
-                counts.count(r.status.as_deref());
-            }
-            values.push(v);
-        }
-        let value_text = group.key.value.as_deref().unwrap_or_default();
-        skipped.push((format!("{parameter} = {value_text}, {mode}"), counts));
-        let stats = Stats::of(&values);
-        let Some(mean) = stats.mean else { continue };
-        max_abs = max_abs.max(mean.abs() + stats.sd.unwrap_or(0.0));
-        let colour = match modes.iter().position(|m| *m == mode) {
-            Some(i) => i,
-            None => {
-                modes.push(mode.clone());
-                modes.len() - 1
-            }
-        };
-        let panel = match panels.iter().position(|p| p.parameter == *parameter) {
-            Some(i) => &mut panels[i],
-            None => {
-                panels.push(Panel {
-                    parameter: parameter.clone(),
-                    unit: units
-                        .iter()
-                        .find(|(k, _)| k == parameter)
-                        .map(|(_, u)| u.clone()),
-                    lines: Vec::new(),
-                    log_x: false,
-                    x_range: (0.0, 1.0),
-                    y_range: (0.0, 1.0),
-                });
-                let last = panels.len() - 1;
-                &mut panels[last]
-            }
-        };
-        let line = match panel.lines.iter().position(|l| l.mode == mode) {
-            Some(i) => &mut panel.lines[i],
-            None => {
-                panel.lines.push(Line {
-                    mode,
-                    colour,
-                    points: Vec::new(),
-                });
-                let last = panel.lines.len() - 1;
-                &mut panel.lines[last]
-            }
-        };
-        line.points.push(Point {
-            value,
-            mean,
-            sd: stats.sd,
-        });
-    }
+    let window_text = window_text(&picked);
+    let Means {
+        mut panels,
+        skipped,
+        max_abs,
+    } = collect_means(table, column, &picked, units);
     let column_name = &table.columns[column];
     if panels.is_empty() {
         return Err(ReportError::NothingToPlot {
@@ -152,39 +83,11 @@ pub(crate) fn prepare(
     }
     let y = axis_unit(column_name, max_abs);
     for panel in &mut panels {
-        let mut xs = Vec::new();
-        let mut ys = Vec::new();
-        for line in &mut panel.lines {
-            line.points.sort_by(|a, b| a.value.total_cmp(&b.value));
-            for p in &mut line.points {
-                p.mean *= y.factor;
-                p.sd = p.sd.map(|s| s * y.factor);
-                let sd = p.sd.unwrap_or(0.0);
-                xs.push(p.value);
-                ys.extend([p.mean - sd, p.mean + sd]);
-            }
-        }
-        let (lo, hi) = min_max(&xs);
-        panel.log_x = lo > 0.0 && (hi / lo).log10() > LOG_DECADES;
-        panel.x_range = if panel.log_x {
-            log_range(lo, hi)
-        } else {
-            padded((lo, hi), 0.05, 0.05)
-        };
-        let top = 0.08 + 0.08 * panel.lines.len() as f64;
-        panel.y_range = padded(min_max(&ys), 0.08, top.min(0.5));
-        let range_err = |message: String| ReportError::Range {
+        panel.fit(y.factor).map_err(|message| ReportError::Range {
             path: table.path.clone(),
             column: column_name.clone(),
             message: format!("{}: {message}", panel.parameter),
-        };
-        check_axis(panel.y_range, "means").map_err(range_err)?;
-        check_axis(panel.x_range, "values").map_err(range_err)?;
-        if panel.log_x && !(panel.x_range.0 >= 1e-200 && panel.x_range.1 <= 1e200) {
-            return Err(range_err(format!(
-                "the values span {lo:e} to {hi:e}, too wide for a log axis"
-            )));
-        }
+        })?;
     }
     Ok(Sweep {
         panels,
@@ -192,6 +95,175 @@ pub(crate) fn prepare(
         y,
         skipped,
     })
+}
+
+/// What the means cover: `1–5.5 s` when every picked record has a time, else
+/// `timesteps 0–55000`.
+fn window_text(picked: &[&Record]) -> String {
+    if picked.iter().all(|r| r.time_s.is_some()) {
+        let t: Vec<f64> = picked.iter().filter_map(|r| r.time_s).collect();
+        let (lo, hi) = min_max(&t);
+        format!("{}–{} s", tick(lo), tick(hi))
+    } else {
+        let lo = picked.iter().map(|r| r.timestep).min().unwrap_or_default();
+        let hi = picked.iter().map(|r| r.timestep).max().unwrap_or_default();
+        format!("timesteps {lo}–{hi}")
+    }
+}
+
+/// The window means of every group, gathered into panels but not yet in axis units.
+struct Means {
+    panels: Vec<Panel>,
+    /// Per group (`parameter = value, mode`), the non-finite values in the window.
+    skipped: Vec<(String, SkipCounts)>,
+    /// Largest |mean| + sd (SI units), which picks the axis unit.
+    max_abs: f64,
+}
+
+/// The means of `column` over the `picked` records for each sweep group of `table`, one
+/// point per group on its parameter's panel and its mode's line (a mode keeps one colour
+/// across panels, in order of first appearance).
+fn collect_means(
+    table: &Table,
+    column: usize,
+    picked: &[&Record],
+    units: &[(String, String)],
+) -> Means {
+    let mut modes: Vec<String> = Vec::new();
+    let mut means = Means {
+        panels: Vec::new(),
+        skipped: Vec::new(),
+        max_abs: 0.0,
+    };
+    for (g, group) in table.groups.iter().enumerate() {
+        let (Some(parameter), Some(value)) = (&group.key.parameter, group.value) else {
+            continue;
+        };
+        let mode = group.mode_label().to_string();
+        let (values, counts) = group_values(picked, g, column);
+        let value_text = group.key.value.as_deref().unwrap_or_default();
+        means
+            .skipped
+            .push((format!("{parameter} = {value_text}, {mode}"), counts));
+        let stats = Stats::of(&values);
+        let Some(mean) = stats.mean else { continue };
+        means.max_abs = means.max_abs.max(mean.abs() + stats.sd.unwrap_or(0.0));
+        let colour = position_or_push(&mut modes, &mode);
+        panel_for(&mut means.panels, parameter, units)
+            .line_for(mode, colour)
+            .points
+            .push(Point {
+                value,
+                mean,
+                sd: stats.sd,
+            });
+    }
+    means
+}
+
+/// The values of `column` of group `g` among `picked`, and the non-finite ones among them
+/// counted by status.
+fn group_values(picked: &[&Record], g: usize, column: usize) -> (Vec<f64>, SkipCounts) {
+    let mut counts = SkipCounts::default();
+    let mut values = Vec::new();
+    for r in picked.iter().filter(|r| r.group == g) {
+        let Some(v) = r.values[column] else { continue };
+        if !v.is_finite() {
+            counts.count(r.status.as_deref());
+        }
+        values.push(v);
+    }
+    (values, counts)
+}
+
+/// Index of `name` in `names`, appended first if it is not there.
+fn position_or_push(names: &mut Vec<String>, name: &str) -> usize {
+    match names.iter().position(|m| m == name) {
+        Some(i) => i,
+        None => {
+            names.push(name.to_string());
+            names.len() - 1
+        }
+    }
+}
+
+/// The panel of `parameter`, appended (with its unit from `units`) if there is none yet.
+fn panel_for<'a>(
+    panels: &'a mut Vec<Panel>,
+    parameter: &str,
+    units: &[(String, String)],
+) -> &'a mut Panel {
+    let i = match panels.iter().position(|p| p.parameter == parameter) {
+        Some(i) => i,
+        None => {
+            panels.push(Panel {
+                parameter: parameter.to_string(),
+                unit: units
+                    .iter()
+                    .find(|(k, _)| k == parameter)
+                    .map(|(_, u)| u.clone()),
+                lines: Vec::new(),
+                log_x: false,
+                x_range: (0.0, 1.0),
+                y_range: (0.0, 1.0),
+            });
+            panels.len() - 1
+        }
+    };
+    &mut panels[i]
+}
+
+impl Panel {
+    /// The line of `mode`, appended in colour `colour` if the panel has none yet.
+    fn line_for(&mut self, mode: String, colour: usize) -> &mut Line {
+        let i = match self.lines.iter().position(|l| l.mode == mode) {
+            Some(i) => i,
+            None => {
+                self.lines.push(Line {
+                    mode,
+                    colour,
+                    points: Vec::new(),
+                });
+                self.lines.len() - 1
+            }
+        };
+        &mut self.lines[i]
+    }
+
+    /// Sort each line by value, bring means and sds to axis units (× `factor`) and set the
+    /// axes: log x over more than [`LOG_DECADES`], room above the data for the legend.
+    /// `Err` says which axis cannot be drawn.
+    fn fit(&mut self, factor: f64) -> Result<(), String> {
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        for line in &mut self.lines {
+            line.points.sort_by(|a, b| a.value.total_cmp(&b.value));
+            for p in &mut line.points {
+                p.mean *= factor;
+                p.sd = p.sd.map(|s| s * factor);
+                let sd = p.sd.unwrap_or(0.0);
+                xs.push(p.value);
+                ys.extend([p.mean - sd, p.mean + sd]);
+            }
+        }
+        let (lo, hi) = min_max(&xs);
+        self.log_x = lo > 0.0 && (hi / lo).log10() > LOG_DECADES;
+        self.x_range = if self.log_x {
+            log_range(lo, hi)
+        } else {
+            padded((lo, hi), 0.05, 0.05)
+        };
+        let top = 0.08 + 0.08 * self.lines.len() as f64;
+        self.y_range = padded(min_max(&ys), 0.08, top.min(0.5));
+        check_axis(self.y_range, "means")?;
+        check_axis(self.x_range, "values")?;
+        if self.log_x && !(self.x_range.0 >= 1e-200 && self.x_range.1 <= 1e200) {
+            return Err(format!(
+                "the values span {lo:e} to {hi:e}, too wide for a log axis"
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// A log axis's range for values `lo..=hi` (> 0). plotters puts the first key point, hence

@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::font::FAMILY;
@@ -12,7 +13,7 @@ use super::scale::{AxisUnit, axis_unit, tick};
 use super::{PlotReport, SkipCounts, fmt_mean_sd, palette, tick_label_width};
 use crate::ReportError;
 use crate::stats::Stats;
-use crate::table::{Format, Table};
+use crate::table::{Format, Record, Table};
 use crate::window::Window;
 
 /// Markers are drawn on every point up to this many points per trace.
@@ -62,73 +63,13 @@ pub(crate) fn prepare(
 ) -> Result<TimeSeries, ReportError> {
     table.select(window)?;
     let use_time = table.records.iter().all(|r| r.time_s.is_some());
-    let x_of = |r: &crate::table::Record| {
-        if use_time {
-            r.time_s.unwrap_or_default()
-        } else {
-            r.timestep as f64
-        }
-    };
     let mut traces = Vec::new();
     let mut x_all = Vec::new();
-    let mut max_abs = 0.0f64;
-    for (g, group) in table.groups.iter().enumerate() {
-        let mut recs: Vec<_> = table
-            .records
-            .iter()
-            .filter(|r| r.group == g && r.values[column].is_some())
-            .collect();
-        if recs.is_empty() {
-            continue;
+    for g in 0..table.groups.len() {
+        if let Some((trace, xs)) = collect_trace(table, g, column, window, use_time) {
+            x_all.extend(xs);
+            traces.push(trace);
         }
-        recs.sort_by(|a, b| x_of(a).total_cmp(&x_of(b)));
-        let mut segments = vec![Vec::new()];
-        let mut skipped = SkipCounts::default();
-        let mut in_window = Vec::new();
-        let (mut wx0, mut wx1) = (f64::INFINITY, f64::NEG_INFINITY);
-        for r in &recs {
-            let (x, v) = (x_of(r), r.values[column].unwrap_or(f64::NAN));
-            x_all.push(x);
-            if v.is_finite() {
-                if let Some(s) = segments.last_mut() {
-                    s.push((x, v));
-                }
-                max_abs = max_abs.max(v.abs());
-            } else {
-                skipped.count(r.status.as_deref());
-                if segments.last().is_some_and(|s| !s.is_empty()) {
-                    segments.push(Vec::new());
-                }
-            }
-            if window.contains(r) {
-                in_window.push(v);
-                wx0 = wx0.min(x);
-                wx1 = wx1.max(x);
-            }
-        }
-        segments.retain(|s| !s.is_empty());
-        let stats = Stats::of(&in_window);
-        let band = stats.mean.map(|mean| Band {
-            x0: wx0,
-            x1: wx1,
-            mean,
-            sd: stats.sd,
-            n: stats.n,
-        });
-        if let Some(b) = &band {
-            max_abs = max_abs.max(b.mean.abs() + b.sd.unwrap_or(0.0));
-        }
-        let label = match table.format {
-            Format::Single => "every frame".to_string(),
-            _ => group.mode_label().to_string(),
-        };
-        traces.push(Trace {
-            label,
-            colour: g,
-            segments,
-            skipped,
-            band,
-        });
     }
     let column_name = &table.columns[column];
     if traces.iter().all(|t| t.segments.is_empty()) {
@@ -137,28 +78,10 @@ pub(crate) fn prepare(
             column: column_name.clone(),
         });
     }
-    let y = axis_unit(column_name, max_abs);
-    for t in &mut traces {
-        for p in t.segments.iter_mut().flatten() {
-            p.1 *= y.factor;
-        }
-        if let Some(b) = &mut t.band {
-            b.mean *= y.factor;
-            b.sd = b.sd.map(|s| s * y.factor);
-        }
-    }
-    let mut ys: Vec<f64> = traces
-        .iter()
-        .flat_map(|t| t.segments.iter().flatten().map(|p| p.1))
-        .collect();
-    for b in traces.iter().filter_map(|t| t.band.as_ref()) {
-        let sd = b.sd.unwrap_or(0.0);
-        ys.extend([b.mean - sd, b.mean + sd]);
-    }
+    let y = axis_unit(column_name, max_abs(&traces));
+    scale_traces(&mut traces, y.factor);
     let x_range = padded(min_max(&x_all), 0.02, 0.02);
-    // Room above the data for the legend (two lines per mode).
-    let top = 0.06 + 0.07 * traces.len() as f64;
-    let y_range = padded(min_max(&ys), 0.06, top.min(0.5));
+    let y_range = y_range(&traces);
     let range_err = |message: String| ReportError::Range {
         path: table.path.clone(),
         column: column_name.clone(),
@@ -174,6 +97,124 @@ pub(crate) fn prepare(
         x_range,
         y_range,
     })
+}
+
+/// A record's x: its time in s when `use_time`, else its timestep.
+fn record_x(r: &Record, use_time: bool) -> f64 {
+    if use_time {
+        r.time_s.unwrap_or_default()
+    } else {
+        r.timestep as f64
+    }
+}
+
+/// The trace of group `g` in SI units, with the x of each of its records that has `column`
+/// in x order (for the x range, which covers left-out frames too); `None` when no record of
+/// the group has the column.
+fn collect_trace(
+    table: &Table,
+    g: usize,
+    column: usize,
+    window: &Window,
+    use_time: bool,
+) -> Option<(Trace, Vec<f64>)> {
+    let mut recs: Vec<_> = table
+        .records
+        .iter()
+        .filter(|r| r.group == g && r.values[column].is_some())
+        .collect();
+    if recs.is_empty() {
+        return None;
+    }
+    recs.sort_by(|a, b| record_x(a, use_time).total_cmp(&record_x(b, use_time)));
+    let mut xs = Vec::with_capacity(recs.len());
+    let mut segments = vec![Vec::new()];
+    let mut skipped = SkipCounts::default();
+    let mut in_window = Vec::new();
+    let (mut wx0, mut wx1) = (f64::INFINITY, f64::NEG_INFINITY);
+    for r in &recs {
+        let (x, v) = (record_x(r, use_time), r.values[column].unwrap_or(f64::NAN));
+        xs.push(x);
+        if v.is_finite() {
+            if let Some(s) = segments.last_mut() {
+                s.push((x, v));
+            }
+        } else {
+            skipped.count(r.status.as_deref());
+            if segments.last().is_some_and(|s| !s.is_empty()) {
+                segments.push(Vec::new());
+            }
+        }
+        if window.contains(r) {
+            in_window.push(v);
+            wx0 = wx0.min(x);
+            wx1 = wx1.max(x);
+        }
+    }
+    segments.retain(|s| !s.is_empty());
+    let stats = Stats::of(&in_window);
+    let band = stats.mean.map(|mean| Band {
+        x0: wx0,
+        x1: wx1,
+        mean,
+        sd: stats.sd,
+        n: stats.n,
+    });
+    let label = match table.format {
+        Format::Single => "every frame".to_string(),
+        _ => table.groups[g].mode_label().to_string(),
+    };
+    let trace = Trace {
+        label,
+        colour: g,
+        segments,
+        skipped,
+        band,
+    };
+    Some((trace, xs))
+}
+
+/// Largest magnitude the y axis must show (SI units): of the drawn values and of each band's
+/// |mean| + sd; it picks the axis unit.
+fn max_abs(traces: &[Trace]) -> f64 {
+    let mut max_abs = 0.0f64;
+    for t in traces {
+        for p in t.segments.iter().flatten() {
+            max_abs = max_abs.max(p.1.abs());
+        }
+        if let Some(b) = &t.band {
+            max_abs = max_abs.max(b.mean.abs() + b.sd.unwrap_or(0.0));
+        }
+    }
+    max_abs
+}
+
+/// Bring the values and bands of `traces` from SI to axis units (× `factor`).
+fn scale_traces(traces: &mut [Trace], factor: f64) {
+    for t in traces {
+        for p in t.segments.iter_mut().flatten() {
+            p.1 *= factor;
+        }
+        if let Some(b) = &mut t.band {
+            b.mean *= factor;
+            b.sd = b.sd.map(|s| s * factor);
+        }
+    }
+}
+
+/// The y range over the values and the bands' mean ± sd, with room above the data for the
+/// legend (two lines per mode).
+fn y_range(traces: &[Trace]) -> (f64, f64) {
+    let mut ys: Vec<f64> = traces
+        .iter()
+        .flat_map(|t| t.segments.iter().flatten().map(|p| p.1))
+        .collect();
+    for b in traces.iter().filter_map(|t| t.band.as_ref()) {
+        let sd = b.sd.unwrap_or(0.0);
+        ys.extend([b.mean - sd, b.mean + sd]);
+    }
+    let top = 0.06 + 0.07 * traces.len() as f64;
+    padded(min_max(&ys), 0.06, top.min(0.5))
 }
 
 /// Smallest and largest of `v` (finite, non-empty by construction).
@@ -257,6 +298,9 @@ impl TimeSeries {
     }
 }
 
+/// The chart a time series is drawn on: linear x and y.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
 impl Figure for TimeSeries {
     fn draw<DB: DrawingBackend>(
         &self,
@@ -265,6 +309,23 @@ impl Figure for TimeSeries {
     ) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         root.fill(&WHITE).map_err(e)?;
+        let mut chart = self.chart(title, root)?;
+        // Bands first, so the traces and means are drawn over them.
+        self.draw_bands(&mut chart)?;
+        self.draw_traces(&mut chart)?;
+        self.draw_means(&mut chart)?;
+        self.draw_legend(&mut chart)
+    }
+}
+
+impl TimeSeries {
+    /// The chart on `root` under `title`, with its axes, labels and grid drawn.
+    fn chart<'a, DB: DrawingBackend>(
+        &self,
+        title: &str,
+        root: &'a DrawingArea<DB, Shift>,
+    ) -> Result<Chart<'a, DB>, String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (x0, x1) = self.x_range;
         let (y0, y1) = self.y_range;
         let mut chart = ChartBuilder::on(root)
@@ -286,6 +347,15 @@ impl Figure for TimeSeries {
             .light_line_style(RGBColor(238, 238, 238))
             .draw()
             .map_err(e)?;
+        Ok(chart)
+    }
+
+    /// The shaded window mean ± sd of every trace that has an sd.
+    fn draw_bands<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         for t in &self.traces {
             if let Some(Band {
                 x0,
@@ -304,6 +374,16 @@ impl Figure for TimeSeries {
                     .map_err(e)?;
             }
         }
+        Ok(())
+    }
+
+    /// Every trace's runs as lines (the first run carries the legend entry), with markers on
+    /// every point up to [`MAX_MARKED`] points per trace and on lone points.
+    fn draw_traces<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         for t in &self.traces {
             let colour = palette(t.colour);
             let line = colour.stroke_width(2);
@@ -324,6 +404,16 @@ impl Figure for TimeSeries {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The window mean of every trace as a dashed darker line over its band, with a legend
+    /// entry of band and line giving the mean ± sd.
+    fn draw_means<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         for t in &self.traces {
             let Some(b) = &t.band else { continue };
             let dark = darker(palette(t.colour));
@@ -344,6 +434,15 @@ impl Figure for TimeSeries {
                         + PathElement::new(vec![(0, 0), (24, 0)], style)
                 });
         }
+        Ok(())
+    }
+
+    /// The legend, in the corner that covers the fewest points.
+    fn draw_legend<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let points = self
             .traces
             .iter()

@@ -1,5 +1,6 @@
-//! The `rca dem` command: `rca dem GEN --out DIR [--time S] [--dump-every S] [--seed N]
-//! [--threads N] [--quiet]`, wired into the `rca` binary as its `dem` subcommand.
+//! `rca dem GEN --out DIR [--time S] [--dump-every S] [--seed N] [--threads N] [--quiet]`:
+//! arguments → `rca_dem::DemConfig` → `rca_dem::run_with_progress`, with a progress bar and
+//! the closing line on stderr.
 
 use std::path::PathBuf;
 
@@ -7,11 +8,11 @@ use anyhow::Context as _;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::sim::{DemConfig, run_with_progress};
+use rca_dem::{DemConfig, run_with_progress};
 
 /// Run the native DEM on a furnace geometry written by `rca furnace`.
 #[derive(Args, Debug, Clone)]
-pub struct DemArgs {
+pub(crate) struct DemArgs {
     /// Directory written by `rca furnace --out GEN` (case.toml, scene.toml, meshes, …).
     #[arg(value_name = "GEN")]
     pub gen_dir: PathBuf,
@@ -74,7 +75,7 @@ fn earlier_run(out: &std::path::Path) -> Option<PathBuf> {
 }
 
 /// Runs `rca dem`.
-pub fn main(args: DemArgs) -> anyhow::Result<()> {
+pub(crate) fn main(args: DemArgs) -> anyhow::Result<()> {
     if !args.overwrite
         && let Some(f) = earlier_run(&args.out)
     {
