@@ -575,24 +575,22 @@ fn follow_waits_for_the_first_dump() {
     );
     let rows = parse_csv(&String::from_utf8_lossy(&out.stdout));
     assert_eq!(rows.len(), 1);
-    // Nothing ever comes: an error at the end, naming what was waited for.
-    std::fs::remove_file(dir.path().join("atoms_0.liggghts")).unwrap();
+    // A "done" file already there (an earlier run's) would end the run at once: refused.
     let r = run(&args);
     assert_eq!(r.code, 2, "{}", r.stderr);
-    assert!(
-        r.stderr
-            .contains("no dump appeared before --until-file existed")
-            && r.stderr.contains("atoms_*.liggghts"),
-        "{}",
-        r.stderr
-    );
+    assert!(r.stderr.contains("exists already"), "{}", r.stderr);
+    // Nothing ever comes: an error at the idle exit, naming what was waited for. (Not with
+    // --until-file: the test could not know that rca looked before the file appeared.)
+    std::fs::remove_file(dir.path().join("atoms_0.liggghts")).unwrap();
+    std::fs::remove_file(&done).unwrap();
     let mut idle = args.to_vec();
     idle.truncate(args.len() - 2);
     idle.extend(["--idle-exit", "0.2"]);
     let r = run(&idle);
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(
-        r.stderr.contains("no dump appeared within --idle-exit"),
+        r.stderr.contains("no dump appeared within --idle-exit")
+            && r.stderr.contains("atoms_*.liggghts"),
         "{}",
         r.stderr
     );

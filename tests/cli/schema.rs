@@ -20,19 +20,19 @@ fn mode(k: usize, status: Status) -> ModeResult {
         }),
         connected: status != Status::Open,
         status,
-        n_cathode: 3 + k,
-        n_anode: 4 + k,
+        n_cathode: 3 + 2 * k,
+        n_anode: 4 + 3 * k,
         n_network: 50 + k,
         n_deep: k,
         solver: Some(rca_solver::Method::Cg),
-        error_estimate: Some(1e-13),
-        current_imbalance: Some(1e-15),
-        residual: Some(3e-16),
+        error_estimate: Some(1e-13 * (k + 3) as f64),
+        current_imbalance: Some(1e-15 * (k + 1) as f64),
+        residual: Some(3e-16 * (k + 2) as f64),
     }
 }
 
 fn frame(step: u64, modes: usize) -> FrameResult {
-    let statuses = [Status::Ok, Status::Open, Status::Inaccurate];
+    let statuses = [Status::Ok, Status::Open, Status::Inaccurate, Status::Short];
     FrameResult {
         timestep: step,
         time_s: Some(step as f64 * 1e-4),
@@ -40,7 +40,7 @@ fn frame(step: u64, modes: usize) -> FrameResult {
         n_conductive: 90,
         n_contacts: 200,
         modes: (0..modes)
-            .map(|k| mode(k + step as usize, statuses[(k + step as usize) % 3]))
+            .map(|k| mode(k + step as usize, statuses[(k + step as usize) % 4]))
             .collect(),
         timings: Timings {
             parse_s: 0.5,
@@ -123,11 +123,27 @@ fn every_layout_reads_back_to_what_was_written() {
                 Some(v) => assert_eq!(got, Some(v), "{what}"),
                 None => assert!(got.is_some_and(f64::is_nan), "{what}"),
             }
-            assert_eq!(
-                rec.values[col("n_network")],
-                Some(want.n_network as f64),
-                "{what}"
-            );
+            // Every numeric column of the schema, by name.
+            let opt = |v: Option<f64>| v.or(Some(f64::NAN));
+            for (name, v) in [
+                ("resistance_ohm", opt(want.resistance_ohm)),
+                ("n_cathode", Some(want.n_cathode as f64)),
+                ("n_anode", Some(want.n_anode as f64)),
+                ("n_network", Some(want.n_network as f64)),
+                ("n_deep", Some(want.n_deep as f64)),
+                ("current_imbalance", opt(want.current_imbalance)),
+                ("residual", opt(want.residual)),
+                ("error_estimate", opt(want.error_estimate)),
+                ("n_conductive", Some(f.n_conductive as f64)),
+                ("n_contacts", Some(f.n_contacts as f64)),
+            ] {
+                let got = rec.values[col(name)];
+                let same = match (got, v) {
+                    (Some(a), Some(b)) => a == b || (a.is_nan() && b.is_nan()),
+                    _ => false,
+                };
+                assert!(same, "{what}: {name} = {got:?}, wrote {v:?}");
+            }
             assert_eq!(
                 rec.values[col("n_particles")],
                 Some(f.n_particles as f64),

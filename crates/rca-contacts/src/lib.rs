@@ -3,6 +3,21 @@
 //! Architecture invariant: works on plain arrays of centres (m) and radii (m) and a subset of
 //! row indices to consider; knows nothing of files, materials or conductances. Pair search is
 //! O(n) with a cell list whose cell is the largest diameter in the subset.
+//!
+//! [`find_pairs`] searches the cells one of two ways. When the grid over the subset's bounding
+//! box has at most about 8 cells per particle (a bed), the particles are bucketed by a
+//! counting sort and each one, in row order, tests the 27 cells around its own (nine runs of
+//! three cells adjacent in memory, branch-free) for partners of higher row: the contacts come
+//! out sorted by `(i, j)` without a sort, and chunks of queries run on the calling rayon pool
+//! with the same result for any number of threads. Otherwise (a few particles far apart) the
+//! occupied cells are sorted and searched with a half stencil (a cell and its 13 forward
+//! neighbours). [`find_pairs_periodic`] runs the same search over the particles wrapped into
+//! the cell and their images within one diameter of the periodic faces, each pair's overlap
+//! from its nearest image.
+//!
+//! Every overlap is within 1e-12 (relative) of the exact value for the given doubles: one
+//! below [`EXACT_BELOW`] of the sum of the radii is recomputed exactly ([`exact_overlap`],
+//! `rca_model::compensated::gap`; docs/numerics.md §1).
 
 mod periodic;
 

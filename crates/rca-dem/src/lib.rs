@@ -4,9 +4,12 @@
 //! `gran model hertz tangential history`, see [`contact`]), walls, feed and consumption, and
 //! writes LIGGGHTS-format dumps that `rca process` reads unchanged. See `docs/dem.md`.
 //!
-//! Determinism contract: for a given input, options and seed the dumps and `dem_log.csv` are
-//! byte-identical for any thread count (the log's thread-count and timing lines differ) (no float reduction depends on scheduling; random
-//! numbers are hashes of (seed, step, id)).
+//! Determinism contract: for a given input, options and seed every file a run writes (the
+//! dumps, `scene.toml`, `dem_log.csv`) is byte-identical for any thread count, and
+//! `log.furnace` differs only in its thread-count and timing lines: no float reduction
+//! depends on scheduling (how the force pass keeps this is in [`engine`]), and random numbers
+//! are hashes of the seed, a stream and counters such as the step and the particle id
+//! ([`rng`]).
 
 pub mod cells;
 pub mod consume;

@@ -1,4 +1,13 @@
 //! Parsing one raw frame into columns: atoms, pair contacts, wall contacts.
+//!
+//! Each row goes first through the one-pass scanner (`number::scan_row`: tokens and numbers
+//! in one sweep, the columns it skips eight bytes at a time); a row it declines (anything but
+//! plain) goes to the full checks, which name the line. A frame of at least 32 768 rows on a
+//! pool of two or more threads is cut at line ends into chunks of at least 16 384 rows (up to
+//! four per thread), scanned in parallel, each chunk writing its own part of the columns.
+//! Anything unusual (a declined row, a row count other than the header's, a missing last
+//! newline) sends the whole frame to the sequential parse, so the columns and the errors do
+//! not depend on the number of threads.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -351,39 +360,66 @@ fn par_chunks<'a>(raw: &'a RawFrame, h: &Header) -> Option<Vec<(&'a [u8], usize)
     (chunks.iter().map(|c| c.1).sum::<usize>() == h.n_rows).then_some(chunks)
 }
 
-/// The rows of a frame by the fast path alone, chunk by chunk in parallel, each chunk writing
-/// its own part of the result (`row` turns one line into one value). `None` when
-/// [`par_chunks`] declines or any row is not plain; the rows, when they come, are those the
-/// sequential parse gives. The one parallel row loop of atom and local dumps.
-fn par_rows<T: Copy + Default + Send>(
-    raw: &RawFrame,
-    h: &Header,
+/// `v` cut into consecutive parts of `counts[k]` items, one per chunk; an empty `v` (a column
+/// not asked for) gives empty parts.
+fn split_counts<'a, T>(mut v: &'a mut [T], counts: &[usize]) -> Vec<&'a mut [T]> {
+    let asked = !v.is_empty();
+    counts
+        .iter()
+        .map(|&c| {
+            let (part, rest) = std::mem::take(&mut v).split_at_mut(if asked { c } else { 0 });
+            v = rest;
+            part
+        })
+        .collect()
+}
+
+/// The rows of a frame by the fast path alone, chunk by chunk (from [`par_chunks`], which
+/// the caller asks first, before it allocates the columns: a header's row count is only
+/// trusted once the chunks hold that many lines) in parallel: `row` turns one
+/// line into one value, `store(part, k, value)` puts it at row `k` of a chunk's part of the
+/// columns, and `parts(counts)` cuts the columns into one part per chunk (`counts[c]` rows
+/// each), so every chunk writes straight into the final columns (no row buffer). `false`
+/// when any row is not plain; the rows, when they come, are those the sequential parse
+/// gives. The one parallel row loop of atom and local dumps.
+fn par_rows<T, P: Send>(
+    chunks: &[(&[u8], usize)],
     row: &(impl Fn(&[u8]) -> Option<T> + Sync),
-) -> Option<Vec<T>> {
-    let chunks = par_chunks(raw, h)?;
-    let mut out = vec![T::default(); h.n_rows];
-    let mut rest = out.as_mut_slice();
-    let mut tasks = Vec::with_capacity(chunks.len());
-    for c in &chunks {
-        let (part, tail) = std::mem::take(&mut rest).split_at_mut(c.1);
-        rest = tail;
-        tasks.push((c.0, part));
-    }
+    parts: impl FnOnce(&[usize]) -> Vec<P>,
+    store: &(impl Fn(&mut P, usize, T) + Sync),
+) -> bool {
+    let counts: Vec<usize> = chunks.iter().map(|c| c.1).collect();
+    let tasks: Vec<(&[u8], P)> = chunks.iter().map(|c| c.0).zip(parts(&counts)).collect();
     use rayon::prelude::*;
-    let ok = tasks.into_par_iter().all(|(bytes, part)| {
-        // Exactly `part.len()` newline-ended lines (counted by `par_chunks`).
+    tasks.into_par_iter().all(|(bytes, mut part)| {
+        // Exactly `counts[c]` newline-ended lines (counted by `par_chunks`).
         let mut start = 0;
         for (k, end) in memchr::memchr_iter(b'\n', bytes).enumerate() {
             let Some(v) = row(&bytes[start..end]) else {
                 return false;
             };
-            part[k] = v;
+            store(&mut part, k, v);
             start = end + 1;
         }
         true
-    });
-    ok.then_some(out)
+    })
 }
+
+/// One chunk's part of the atom columns (ids, types, positions, radii).
+type AtomPart<'a> = (
+    &'a mut [u64],
+    &'a mut [u32],
+    &'a mut [[f64; 3]],
+    &'a mut [f64],
+);
+
+/// One chunk's part of the local columns (id 1, id 2, overlap, positions).
+type LocalPart<'a> = (
+    &'a mut [u64],
+    &'a mut [u64],
+    &'a mut [f64],
+    &'a mut [[f64; 6]],
+);
 
 /// The rows of an atom frame by the fast path alone ([`par_rows`]), as columns.
 fn par_atom_rows(
@@ -391,12 +427,37 @@ fn par_atom_rows(
     h: &Header,
     row: &(impl Fn(&[u8]) -> Option<(u64, u32, [f64; 3], f64)> + Sync),
 ) -> Option<AtomRows> {
-    let rows = par_rows(raw, h, row)?;
-    let mut cols = AtomRows::with_capacity(rows.len());
-    for (id, ty, p, r) in rows {
-        cols.push(id, ty, p, r);
-    }
-    Some(cols)
+    let chunks = par_chunks(raw, h)?;
+    let n = h.n_rows;
+    let (mut ids, mut types, mut pos, mut radius) = (
+        vec![0u64; n],
+        vec![0u32; n],
+        vec![[0.0f64; 3]; n],
+        vec![0.0f64; n],
+    );
+    let ok = par_rows(
+        &chunks,
+        row,
+        |counts| {
+            split_counts(&mut ids, counts)
+                .into_iter()
+                .zip(split_counts(&mut types, counts))
+                .zip(split_counts(&mut pos, counts))
+                .zip(split_counts(&mut radius, counts))
+                .map(|(((i, t), p), r)| (i, t, p, r))
+                .collect()
+        },
+        &|part: &mut AtomPart, k, (id, ty, xyz, rad)| {
+            let (i, t, p, r) = part;
+            (i[k], t[k], p[k], r[k]) = (id, ty, xyz, rad)
+        },
+    );
+    ok.then_some(AtomRows {
+        ids,
+        types,
+        pos,
+        radius,
+    })
 }
 
 fn bad_number(raw: &RawFrame, line: usize, what: &str, tok: &[u8]) -> DumpError {
@@ -831,14 +892,38 @@ fn par_local_rows(
     want_pos: bool,
     row: &(impl Fn(&[u8]) -> Option<([u64; 2], [f64; 7])> + Sync),
 ) -> Option<LocalCols> {
-    let rows = par_rows(raw, h, row)?;
-    Some(LocalCols {
-        ids: [
-            rows.iter().map(|r| r.0[0]).collect(),
-            rows.iter().map(|r| r.0[1]).collect(),
-        ],
-        delta: want_delta.then(|| rows.iter().map(|r| r.1[0]).collect()),
-        pos: want_pos.then(|| rows.iter().map(|r| six(&r.1)).collect()),
+    let chunks = par_chunks(raw, h)?;
+    let n = h.n_rows;
+    let (mut a, mut b) = (vec![0u64; n], vec![0u64; n]);
+    let mut delta = vec![0.0f64; if want_delta { n } else { 0 }];
+    let mut pos = vec![[0.0f64; 6]; if want_pos { n } else { 0 }];
+    let ok = par_rows(
+        &chunks,
+        row,
+        |counts| {
+            split_counts(&mut a, counts)
+                .into_iter()
+                .zip(split_counts(&mut b, counts))
+                .zip(split_counts(&mut delta, counts))
+                .zip(split_counts(&mut pos, counts))
+                .map(|(((a, b), d), p)| (a, b, d, p))
+                .collect()
+        },
+        &|part: &mut LocalPart, k, (ints, floats): ([u64; 2], [f64; 7])| {
+            let (a, b, d, p) = part;
+            (a[k], b[k]) = (ints[0], ints[1]);
+            if want_delta {
+                d[k] = floats[0];
+            }
+            if want_pos {
+                p[k] = six(&floats);
+            }
+        },
+    );
+    ok.then_some(LocalCols {
+        ids: [a, b],
+        delta: want_delta.then_some(delta),
+        pos: want_pos.then_some(pos),
     })
 }
 

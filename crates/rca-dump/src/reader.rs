@@ -1,4 +1,9 @@
 //! Splitting a dump file into frames without parsing them, one frame in memory at a time.
+//!
+//! Gzip is recognised by its magic bytes, not by the file name. The rest of a plain file of up
+//! to 64 MiB is read in one go into one allocation, an eighth larger than the file, so that
+//! the buffer, handed back through `DumpSeries::recycle`, can take the next files' frames,
+//! which differ in size by a little; larger files and gzip are read 4 MiB at a time.
 
 use std::fs::File;
 use std::io::{BufReader, Read};

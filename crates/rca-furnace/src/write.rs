@@ -1,4 +1,9 @@
-//! Writing the meshes (ASCII STL), the LIGGGHTS include files and the scene.
+//! Writing the meshes (ASCII STL), the LIGGGHTS include files and the scene: `meshes/*.stl`
+//! (the five sector surfaces, in the order of `MESHES`), `furnace.vars` (the deck's
+//! variables), `materials.liggghts` (the `fix property/global` lines, particle templates and
+//! size distribution), `case.toml` (the full-scale case these files were made from, which
+//! `rca dem` reads) and `scene.toml` (shapes and mesh indices, dump globs, dt, and the report
+//! modes `electrode:base` and `electrode:symmetry`).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -498,7 +503,8 @@ fn write(path: &Path, text: &str) -> Result<(), WriteError> {
     })
 }
 
-/// Writes `meshes/*.stl`, `furnace.vars`, `materials.liggghts` and `scene.toml` into `out`.
+/// Writes `meshes/*.stl`, `furnace.vars`, `materials.liggghts`, `case.toml` (the case itself,
+/// which `rca dem` reads) and `scene.toml` into `out`.
 /// `dt` (s) is the DEM time step the deck will use (it goes into both the deck and the
 /// scene). Returns the files written.
 pub fn write_all(

@@ -5,6 +5,14 @@
 //! petgraph, merges ideally-attached particles into their electrode, drops components that do
 //! not join the cathode to the anode and dangling trees (which carry no current), and hands
 //! the rest to [`rca_solver`] as a [`GroundedNetwork`].
+//!
+//! [`ContactNetwork::reduce`] is [`ContactNetwork::plan`] then [`ReductionPlan::apply`]. The
+//! plan works on the topology alone: ideal attachments merged into their electrode, parallel
+//! edges summed, the component joining the electrodes found with petgraph's `UnionFind` and
+//! renumbered compactly (so the cost follows the network, not the frame), then the dangling
+//! trees and series chains of `reduce.rs`. It records how each reduced conductance is made
+//! from the contacts', so a sweep applies one plan to every value with the same contacts;
+//! `apply` checks every conductance first (not finite and positive: [`SolveError::BadEdge`]).
 
 use petgraph::unionfind::UnionFind;
 mod reduce;

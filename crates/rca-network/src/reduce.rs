@@ -7,6 +7,13 @@
 //! Everything here works on the topology only and records, as a [`Pass`], how each new edge's
 //! conductance is made from the old ones, so that a network whose conductances change but
 //! whose contacts do not (a sweep) replays the recipe instead of reducing again.
+//!
+//! A pass ([`reduce_pass`]) drops the dangling trees (free nodes with at most one neighbour,
+//! repeatedly), then replaces every maximal chain of free degree-2 nodes by one edge of the
+//! chain's summed resistance (a double-double sum, so a chain of a million contacts keeps its
+//! digits; a chain that closes on itself carries no current and is dropped), both steps on one
+//! compressed adjacency. Eliminating a chain can leave a new dangling tree, so passes repeat
+//! ([`reduce_repeatedly`]) until one removes less than 2 % of the nodes left.
 
 use rca_model::compensated::Dd;
 

@@ -4,6 +4,17 @@
 //! A frame is parsed once ([`parse_frame`]); [`evaluate`] then turns it into resistances for a
 //! scene. Contacts depend only on which materials conduct, so they are found once per
 //! distinct conductive set ([`ContactCache`]) and reused by every mode and sweep value.
+//!
+//! The per-frame policy lives here: only contacts between conductive particles count; they
+//! come from the pair dump, whose overlaps are checked against the atom positions with the
+//! minimum image, or else from geometry (`rca_contacts`, nearest images in a periodic box,
+//! orthogonal or triclinic); electrode contacts come from the wall dump or the surface shapes
+//! and attach through a conductance or ideally (`ElectrodeContact`); the optional interface
+//! terms are added in series; a mode reports open, short or inaccurate as such, and with its
+//! report factors. Each solved system can be written as Matrix Market (`--export-matrix`).
+//! The per-contact and per-particle loops run on the calling rayon pool in chunks of 8 192
+//! items whose results are joined in order, so a frame's result, and its first error, do not
+//! depend on the number of threads.
 
 use std::time::Instant;
 
@@ -1117,7 +1128,7 @@ mod tests {
         let twice = scene_of(2.0 * SIGMA, "");
         let radii = type_radii(&scene);
         let cfg = config(&radii);
-        let ms = modes(&["bottom:top"]);
+        let ms = modes(&["bottom:top", "top:bottom"]);
         let mut cache = ContactCache::default();
         let one = evaluate(&cfg, &scene, &ms, &frame, &mut cache)
             .expect("one")
@@ -1125,9 +1136,11 @@ mod tests {
         let two = evaluate(&cfg, &twice, &ms, &frame, &mut cache)
             .expect("two")
             .0;
-        // One set of contacts (the same conductive materials), one plan, replayed.
+        // One set of contacts (the same conductive materials), one plan per mode, replayed.
         assert_eq!(cache.sets.len(), 1);
-        assert_eq!(cache.sets[0].plans.len(), 1);
+        let keys: Vec<usize> = cache.sets[0].plans.iter().map(|(k, _)| *k).collect();
+        assert_eq!(keys, [0, 1]);
+        assert_eq!(one.modes[1].resistance_ohm, one.modes[0].resistance_ohm);
         let (a, b) = (
             one.modes[0].resistance_ohm.expect("solved"),
             two.modes[0].resistance_ohm.expect("solved"),

@@ -279,8 +279,18 @@ mod tests {
             }
             for line in t.error_lines(7, None, &key.into_iter().collect::<Vec<_>>()) {
                 assert_eq!(line.len(), h.len());
-                assert!(line.iter().any(|f| f == "error"));
-                assert!(!line.iter().any(|f| f == "8"));
+                for (name, f) in h.iter().zip(&line) {
+                    let base = name.rsplit('/').next().unwrap_or(name);
+                    match base {
+                        "status" => assert_eq!(f, "error"),
+                        "timestep" => assert_eq!(f, "7"),
+                        "time_s" => assert_eq!(f, ""),
+                        "parameter" => assert_eq!(f, "k"),
+                        "value" => assert_eq!(f, "1.5"),
+                        "mode" => assert!(f == "a:b" || f == "c:d"),
+                        _ => assert_eq!(f, "", "{name}"),
+                    }
+                }
             }
         }
     }

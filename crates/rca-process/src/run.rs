@@ -1,5 +1,17 @@
 //! Streaming a run: frames read in order, processed in parallel batches, rows written in
 //! order as each batch finishes.
+//!
+//! [`run`] reads up to [`RunOptions::batch`] timesteps (the atom frame and the local dump
+//! frames of the same timestep, kept in step) sequentially, processes them with rayon in the
+//! caller's pool while it reads the next batch, and writes their rows in timestep order, so
+//! memory is bounded by two batches. Under [`RunOptions::partition`] every frame is read, to
+//! keep the dumps in step, but only this rank's are parsed; [`RunOptions::after`] skips the
+//! frames an earlier output already holds. The only frames skipped with a warning
+//! ([`RunEvent::SkippedLast`]) are those of dumps still being written: a last frame truncated
+//! or cut short (its file not ending in a newline) in any of its dumps, a local dump with no
+//! frame yet for the last timestep, a dump file with no frame yet. A frame that fails becomes
+//! `error` rows unless [`RunOptions::fail_fast`]; [`RunOptions::interrupt`] stops the run once
+//! the frames in flight are written.
 
 use std::io::Write;
 use std::path::PathBuf;

@@ -1,4 +1,10 @@
-//! The validated scene.
+//! The validated scene: materials by atom type, surfaces, dumps, network options (including
+//! `constriction` and `[network.films]`), `[report]` and its modes, and the modulus factors.
+//!
+//! Validation covers the combinations the pipeline relies on, each refused with the key it is
+//! about: the DEM's Young's modulus and Poisson ratio given together, a material's real moduli
+//! only with the DEM's, `dump.*_keywords` only with the matching `dump.*_contacts`, and a
+//! surface given only by a mesh index only with `dump.wall_contacts`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

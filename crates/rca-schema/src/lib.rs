@@ -4,7 +4,11 @@
 //! interrupted file got (`rca process --resume`).
 //!
 //! `rca-process` writes the tables with it and `rca-report` reads them with it, so a column
-//! is added here once and both sides follow.
+//! is added here once and both sides follow: a mode column goes into [`MODE_COLUMNS`], then
+//! gets its field in `rca-process`'s `ModeResult::fields` (an array of `MODE_COLUMNS.len()`
+//! fields, so the two cannot drift), and `rca-report` reads it without an edit.
+//! `tests/cli/schema.rs` writes every layout with `rca-process` and reads it back with
+//! `rca-report`.
 //!
 //! Architecture invariant: plain data and text; depends on no other rca crate and reads only
 //! from a reader it is given (no file system, no pipeline types).
@@ -284,8 +288,8 @@ pub struct ResumePoint {
 /// Why an earlier output cannot be resumed.
 #[derive(Debug, thiserror::Error)]
 pub enum ResumeError {
-    /// Reading failed.
-    #[error("reading: {0}")]
+    /// Reading failed (the I/O error is the source).
+    #[error("could not read the earlier output")]
     Io(#[from] std::io::Error),
     /// Another header.
     #[error(

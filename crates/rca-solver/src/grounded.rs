@@ -6,12 +6,16 @@
 //!
 //! **Accuracy.** `A v = b` (source 1 V, sink 0 V) is solved with the factor and refined with
 //! the potentials kept in double-double: the residual is evaluated in flux form,
-//! `r_i = Σ_j g_ij (x_j − x_i)`, with double-double differences, exact products and
-//! double-double sums (the assembled diagonal is never used), and each correction is solved
-//! with the factor, finished by factor-preconditioned CG when the factor is not accurate
-//! enough. The currents `Σ g (1 − x)` out of the source and `Σ g x` into the sink are taken
-//! from the double-double potentials, so the reported `current_imbalance` is a true Kirchhoff
-//! check of the refined solution, not of the factor's round-off (docs/numerics.md §4).
+//! `r_i = Σ_j g_ij (x_j − x_i) + Σ_t g_it (φ_t − x_i)` (φ_t the terminal potentials), with
+//! double-double differences, exact products and double-double sums (the assembled diagonal
+//! is never used), and each correction is solved with the factor, finished by
+//! factor-preconditioned CG when the factor is not accurate enough (conductance contrasts
+//! near 1/ε). Refinement takes at most [`SolveOptions::max_refinement`] steps (default 10) and
+//! stops at the first step that does not decrease the residual. The currents `Σ g (1 − x)` out
+//! of the source and `Σ g x` into the sink are double-double sums over the double-double
+//! potentials, so the reported `current_imbalance` is a true Kirchhoff check of the refined
+//! solution, not of the factor's round-off, and `R = 2 / (I_source + I_sink)`
+//! (docs/numerics.md §4).
 
 use faer::Par;
 use faer::prelude::*;

@@ -1,5 +1,7 @@
 //! `rca`: the command-line front end. A thin layer: arguments → validated options → library
-//! calls; errors print their chain and exit 2, a closed stdout pipe exits 0.
+//! calls; errors print their chain and exit 2, a closed stdout pipe exits 0. `rca process`
+//! and `rca sweep` also exit 1 when some frames were written as `error` rows and 130 after
+//! Ctrl-C (`process_cmd.rs`).
 
 /// `eprintln!` that ignores a closed stderr: `rca … 2>&1 | head -1` must end with one of the
 /// documented exit codes, not a panic.

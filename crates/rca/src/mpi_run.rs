@@ -2,7 +2,9 @@
 //! k mod K), each rank processes its own with the usual pipeline on a worker thread, and the
 //! main thread of rank 0 merges the ranks' frames by timestep and writes each as soon as every
 //! earlier one is in — the same CSV one process would write, streamed. Only main threads call
-//! MPI (`Threading::Funneled`).
+//! MPI (`Threading::Funneled`). A rank that stops early (an error, Ctrl-C) blocks the merge at
+//! its first missing frame: rank 0 writes every row before it, so the file is a valid CSV of
+//! the frames before the failure.
 
 use std::io::Write;
 use std::sync::mpsc::{Receiver, TryRecvError};

@@ -67,7 +67,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "SECONDS", requires = "follow")]
     idle_exit: Option<f64>,
     /// With --follow: once this file exists, read the dumps one last time and stop (a job
-    /// script creates it when the simulation has ended: `liggghts … && touch done`).
+    /// script creates it when the simulation has ended: `liggghts … ; touch done`). It must
+    /// not exist at the start.
     #[arg(long, value_name = "FILE", requires = "follow")]
     until_file: Option<PathBuf>,
     /// Worker threads [default: all cores].
@@ -280,8 +281,18 @@ fn resume_point(
 ) -> Result<Option<rca_schema::ResumePoint>> {
     let file = std::fs::File::open(path)
         .with_context(|| format!("--resume: opening {}", path.display()))?;
-    rca_schema::resume_point(std::io::BufReader::new(file), header, keys)
-        .map_err(|e| anyhow::anyhow!("--resume: {} {e}", path.display()))
+    use rca_schema::ResumeError as E;
+    let p = path.display();
+    rca_schema::resume_point(std::io::BufReader::new(file), header, keys).map_err(|e| match e {
+        E::Io(e) => anyhow::Error::new(e).context(format!("--resume: reading {p}")),
+        E::Header { .. } => anyhow::anyhow!("--resume: {p} {e}"),
+        E::NoTimestep { text, .. } => {
+            anyhow::anyhow!("--resume: {p}: a line does not start with a timestep: {text:?}")
+        }
+        E::OtherFrames { found, expected } => anyhow::anyhow!(
+            "--resume: the frames of {p} are not those of this run (other modes or sweep values?): its last complete frame has the keys {found:?}, this run writes {expected:?}"
+        ),
+    })
 }
 
 fn execute(
@@ -551,14 +562,24 @@ fn follow(
     if !(a.poll.is_finite() && a.poll > 0.0) {
         anyhow::bail!("--poll must be positive, got {}", a.poll);
     }
+    if let Some(f) = &a.until_file
+        && f.exists()
+    {
+        // Most likely left by an earlier run: following would stop at once.
+        anyhow::bail!(
+            "--until-file {} exists already (left by an earlier run?); remove it before starting",
+            f.display()
+        );
+    }
     let stop = opts.interrupt.clone();
     let stopped = || stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+    let until = || a.until_file.as_ref().is_some_and(|f| f.exists());
     let mut total = RunSummary::default();
     let mut last_new = std::time::Instant::now();
     let mut waiting: Option<String> = None;
     loop {
         // Seen before this read, so every frame written before the file appeared is read.
-        let last_read = a.until_file.as_ref().is_some_and(|f| f.exists());
+        let last_read = until();
         // Files appear as the simulation writes them: look again every time.
         match resolve_inputs_list(&a.dumps, scene) {
             Ok(inputs) => {
@@ -567,6 +588,11 @@ fn follow(
                 total.rows += s.rows;
                 total.failed += s.failed;
                 total.untouched.merge(s.untouched);
+                if last_read {
+                    // The simulation has ended: a last frame still incomplete now is lost,
+                    // not being written (each poll before skipped it quietly).
+                    total.skipped += s.skipped;
+                }
                 if let Some(t) = s.last_timestep {
                     opts.after = Some(t);
                     total.last_timestep = Some(t);
@@ -597,6 +623,10 @@ fn follow(
                 return Ok(total);
             }
             std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        // The file appeared while waiting: read once more before any idle exit.
+        if until() {
+            continue;
         }
         if a.idle_exit
             .is_some_and(|t| last_new.elapsed().as_secs_f64() >= t)
