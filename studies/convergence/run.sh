@@ -11,13 +11,21 @@
 # The dumps are deleted once processed. A run whose rows are in results.csv is skipped, so
 # the script resumes where it stopped; run it again to go on. Runs of another T (longer runs
 # for the larger scales, which take longer to reach their steady state) are rows of their own.
+# An rca dem run writes a checkpoint every CHECKPOINT_S simulated seconds (`rca dem
+# --checkpoint-every`); a run stopped in the middle (the session ended, the machine was needed)
+# goes on from it when the script is run again (`--resume`: the same bytes as a run never
+# stopped), so runs longer than a session (1/3: about 5 h on one core) finish over several.
+# Its wall_s is then the loop time rca dem logs (the sessions' loops added, without the steps
+# redone after the last checkpoint), otherwise the script's own end-to-end time.
 #
 # usage: studies/convergence/run.sh
 # env:   LEVELS ("12 9 6 4 3"), DEM_SEEDS ("1 2 3"), LIG_LEVELS ("12 9"), LIG_SEEDS ("1 2"),
 #        T (40), DFAC (1.5), THREADS (2: rca dem threads), RCA (target/release/rca),
-#        WORK (/tmp/rca_convergence: one run's dumps at a time, up to ~1 GB at scale 3)
-# Cost here (2 cores, rca dem on 2 threads): 1/12 ≈ 0.5 min, 1/9 ≈ 1.5, 1/6 ≈ 4, 1/4 ≈ 12,
-# 1/3 ≈ 30 min per seed; LIGGGHTS (1 rank) ≈ 3 min at 1/12, ≈ 8 at 1/9.
+#        WORK (/tmp/rca_convergence: one run's dumps at a time, up to ~1 GB at scale 3),
+#        CHECKPOINT_S (2)
+# Cost here per seed (rca dem on one thread, results.csv's wall_s): T = 80 s: 1/12 ≈ 1.3 min,
+# 1/9 ≈ 4–6, 1/6 ≈ 15–17; T = 120 s: 1/4 ≈ 2.0–2.3 h, 1/3 ≈ 5 h (estimated from the
+# particle-steps/s); LIGGGHTS (1 rank) at T = 80 s: ≈ 26–31 min at 1/12.
 # Seed set k is studies/cross_check/cases.py's (set 1 = the decks' own seeds).
 set -euo pipefail
 
@@ -32,6 +40,7 @@ LIG_SEEDS="${LIG_SEEDS-1 2}"
 T="${T:-40}"
 DFAC="${DFAC:-1.5}"
 THREADS="${THREADS:-2}"
+CHECKPOINT_S="${CHECKPOINT_S:-2}"
 LIG="$ROOT/liggghts_inputs/consume/liggghts_consume"
 DECK="$ROOT/studies/cross_check/in.furnace_xc"
 CASES="$ROOT/studies/cross_check/cases.py"
@@ -60,13 +69,24 @@ for s in $LEVELS; do
         name="rca_dem_s${s}_k${k}_t$T"
         if done_before rca_dem "$s" "$k"; then echo "$name: done before"; continue; fi
         seed=$(python3 "$CASES" seeds "$k" | awk '{print $6}')
-        out="$WORK/$name"; rm -rf "$out"
-        echo "$name: rca dem, scale 1/$s, seed $seed, $T s ($(date +%T))"
+        out="$WORK/$name"
+        resume=()
+        if [ -f "$out/dem_checkpoint.bin" ]; then
+            resume=(--resume)
+            echo "$name: rca dem, scale 1/$s, seed $seed, $T s, resumed from its checkpoint ($(date +%T))"
+        else
+            rm -rf "$out"
+            echo "$name: rca dem, scale 1/$s, seed $seed, $T s ($(date +%T))"
+        fi
         t0=$(date +%s.%N)
         "$RCA" dem "$gen" --out "$out" --time "$T" --dump-every 1 --seed "$seed" --threads "$THREADS" --quiet \
-            > "$WORK/$name.screen" 2>&1
+            --checkpoint-every "$CHECKPOINT_S" "${resume[@]}" >> "$WORK/$name.screen" 2>&1
         t1=$(date +%s.%N)
-        finish "$name" rca_dem "$s" "$k" "$out" "$gen" "$(echo "$t1 - $t0" | bc)" "$THREADS"
+        wall=$(echo "$t1 - $t0" | bc)
+        if [ ${#resume[@]} -gt 0 ]; then
+            wall=$(sed -n 's/^Loop time of \([0-9.e+-]*\) .*/\1/p' "$out/log.furnace")
+        fi
+        finish "$name" rca_dem "$s" "$k" "$out" "$gen" "$wall" "$THREADS"
     done
 done
 

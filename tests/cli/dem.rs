@@ -114,3 +114,203 @@ fn dem_output_is_read_by_process_and_is_deterministic() {
     assert!(num(last, "n_contacts") > 100.0, "{last:?}");
     assert!(num(last, "n_anode") > 0.0, "{last:?}");
 }
+
+/// Every file of run `a` equals run `b`'s, but `log.furnace`'s header line (the thread
+/// count) and loop-time line, and the checkpoint; lists what differs.
+fn same_run_files(a: &std::path::Path, b: &std::path::Path) -> Vec<String> {
+    let names = |d: &std::path::Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| !n.starts_with("dem_checkpoint"))
+            .collect();
+        v.sort();
+        v
+    };
+    let (na, nb) = (names(a), names(b));
+    if na != nb {
+        return vec![format!("file lists differ: {na:?} vs {nb:?}")];
+    }
+    let log = |d: &std::path::Path| -> Vec<String> {
+        std::fs::read_to_string(d.join("log.furnace"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .filter(|l| !l.starts_with("Loop time"))
+            .map(str::to_string)
+            .collect()
+    };
+    let mut bad = Vec::new();
+    for n in &na {
+        let same = if n == "log.furnace" {
+            log(a) == log(b)
+        } else {
+            std::fs::read(a.join(n)).unwrap() == std::fs::read(b.join(n)).unwrap()
+        };
+        if !same {
+            bad.push(n.clone());
+        }
+    }
+    bad
+}
+
+/// A run killed after a checkpoint and resumed (on another thread count) writes the bytes
+/// of a run never stopped; a finished run continued to a longer --time too; a checkpoint of
+/// other options, another GEN, a later time or a damaged file is refused with the reason.
+#[test]
+fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let gen_dir = dir.path().join("gen");
+    let g = gen_dir.to_str().unwrap();
+    let r = run(&[
+        "furnace",
+        "--case",
+        "base",
+        "--scale",
+        "12",
+        "--diameter-factor",
+        "1.5",
+        "--out",
+        g,
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let dem = |out: &std::path::Path, time: &str, threads: &str, extra: &[&str]| {
+        let mut a = vec![
+            "dem",
+            g,
+            "--out",
+            out.to_str().unwrap(),
+            "--time",
+            time,
+            "--prefill",
+            "0.5",
+            "--dump-every",
+            "0.25",
+            "--threads",
+            threads,
+            "--quiet",
+        ];
+        a.extend_from_slice(extra);
+        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let ok = |args: Vec<String>| {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let r = run(&a);
+        assert_eq!(r.code, 0, "{a:?}: {}", r.stderr);
+    };
+    let reference = dir.path().join("reference");
+    ok(dem(&reference, "3", "1", &[]));
+
+    // Killed once its first checkpoint is there, resumed on one thread instead of two.
+    let cut = dir.path().join("cut");
+    let mut child = rca()
+        .args(dem(&cut, "3", "2", &["--checkpoint-every", "0.5"]))
+        .spawn()
+        .unwrap();
+    let ck = cut.join("dem_checkpoint.bin");
+    let t0 = std::time::Instant::now();
+    while !ck.exists() && t0.elapsed().as_secs() < 300 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let log = std::fs::read_to_string(cut.join("log.furnace")).unwrap_or_default();
+    assert!(
+        ck.exists() && !log.contains("Loop time"),
+        "the run was not stopped in the middle"
+    );
+    ok(dem(
+        &cut,
+        "3",
+        "1",
+        &["--checkpoint-every", "0.5", "--resume"],
+    ));
+    assert_eq!(same_run_files(&reference, &cut), Vec::<String>::new());
+
+    // A finished run (its checkpoint at the end, on a dump) continued to a longer time.
+    let longer = dir.path().join("longer");
+    ok(dem(&longer, "1.75", "2", &["--checkpoint-every", "100"]));
+    let at_175 = std::fs::read(longer.join("dem_checkpoint.bin")).unwrap();
+    ok(dem(
+        &longer,
+        "3",
+        "2",
+        &["--resume", "--checkpoint-every", "100"],
+    ));
+    assert_eq!(same_run_files(&reference, &longer), Vec::<String>::new());
+
+    // Back to the checkpoint at 1.75 s, resumed to 2.5 s: the frames after 2.5 s of the
+    // longer run are gone, the rest is a 2.5 s run's.
+    let shorter = dir.path().join("shorter");
+    std::fs::create_dir(&shorter).unwrap();
+    for e in std::fs::read_dir(&longer).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), shorter.join(e.file_name())).unwrap();
+    }
+    std::fs::write(shorter.join("dem_checkpoint.bin"), &at_175).unwrap();
+    ok(dem(&shorter, "2.5", "1", &["--resume"]));
+    let reference_25 = dir.path().join("reference_2.5");
+    ok(dem(&reference_25, "2.5", "1", &[]));
+    assert_eq!(
+        same_run_files(&reference_25, &shorter),
+        Vec::<String>::new()
+    );
+
+    // Refusals, each naming the checkpoint and the reason.
+    let refused = |args: Vec<String>, want: &[&str]| {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let r = run(&a);
+        assert_ne!(r.code, 0, "{a:?} should be refused");
+        for w in want {
+            assert!(r.stderr.contains(w), "{a:?}: {} should say {w:?}", r.stderr);
+        }
+    };
+    refused(
+        dem(&longer, "3", "1", &["--resume", "--seed", "7"]),
+        &["dem_checkpoint.bin", "other options", "--seed 15485941 → 7"],
+    );
+    refused(
+        dem(&longer, "2", "1", &["--resume"]),
+        &["at 3 s, after the end of this run (--time 2 s)"],
+    );
+    refused(
+        dem(&reference, "3", "1", &["--resume"]),
+        &["no checkpoint", "--checkpoint-every"],
+    );
+    refused(dem(&longer, "3", "1", &[]), &["holds another run's files"]);
+    let other_gen = dir.path().join("gen2");
+    let r = run(&[
+        "furnace",
+        "--case",
+        "base",
+        "--scale",
+        "12",
+        "--diameter-factor",
+        "1.5",
+        "--out",
+        other_gen.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let case = other_gen.join("case.toml");
+    let text = std::fs::read_to_string(&case).unwrap() + "\n# edited\n";
+    std::fs::write(&case, text).unwrap();
+    let mut args = dem(&longer, "3", "1", &["--resume"]);
+    args[1] = other_gen.to_str().unwrap().to_string();
+    refused(args, &["written for another GEN"]);
+    let ck = longer.join("dem_checkpoint.bin");
+    let mut bytes = std::fs::read(&ck).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x10;
+    std::fs::write(&ck, &bytes).unwrap();
+    refused(
+        dem(&longer, "3", "1", &["--resume"]),
+        &["dem_checkpoint.bin", "checksum"],
+    );
+    std::fs::write(&ck, &bytes[..mid]).unwrap();
+    refused(dem(&longer, "3", "1", &["--resume"]), &["checksum"]);
+    std::fs::write(&ck, "hello").unwrap();
+    refused(
+        dem(&longer, "3", "1", &["--resume"]),
+        &["not an rca dem checkpoint"],
+    );
+}

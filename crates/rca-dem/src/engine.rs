@@ -19,12 +19,16 @@
 use std::time::Instant;
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use crate::cells::cell_order;
 use crate::contact::{ContactIn, ContactOut, ContactTable, PairConst, hertz, hertz_with};
 use crate::integrate;
 use crate::vec3::{V3, ZERO, add_assign, dot, scale, sub, sub_assign};
 use crate::walls::{Wall, WallHit};
+
+mod state;
+pub(crate) use state::EngineState;
 
 /// Particles per parallel task.
 const MIN_LEN: usize = 256;
@@ -34,7 +38,7 @@ const PAIR_CHUNK: usize = 1024;
 /// Particle arrays (structure of arrays), in the engine's memory order (cell order at the
 /// last neighbour build, particles added since then at the end); [`Engine::by_id`] gives the
 /// id order.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Particles {
     /// Atom ids (unique, never reused).
     pub id: Vec<u32>,
@@ -123,7 +127,7 @@ struct PairState {
 }
 
 /// A wall a particle may touch before the next neighbour build, with its contact history.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct WallSlot {
     /// Index into `Engine::walls`.
     wall: u32,
@@ -316,7 +320,7 @@ pub struct Engine {
 }
 
 /// Wall-clock seconds spent in the engine's phases.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PhaseTimes {
     /// Neighbour builds: cell sort, pair search, histories carried over, wall lists, blocks.
     pub rebuild_s: f64,
@@ -886,7 +890,9 @@ impl Engine {
         let p = &self.p;
         let pairs = cells.pairs(&p.x, &p.radius, self.skin);
         let np = pairs.len();
-        let (radsum, state, touch) = pair_states(&self.table, p, &pairs, &old, order);
+        let (radsum, state, touch) = pair_states(&self.table, p, &pairs, |_, i, j| {
+            carry_over(&old, order[i], order[j])
+        });
         let (wall_start, wslots) = wall_slots(&self.walls, p, self.skin, &old, order);
         let mut force = old.force;
         force.clear();
@@ -1172,12 +1178,14 @@ fn carry_over(old: &Lists, a: u32, b: u32) -> Option<(V3, bool)> {
 /// The constants of the new `pairs` (`Ri + Rj`, m; `R*`, `m*`, coefficient index) with the
 /// tangential histories (m) and touch flags carried over from the `old` lists (`order[k]`:
 /// the old index of the new k-th particle).
+/// The constants of every pair (`Ri + Rj` in m, `R*`, `m*`, coefficient index) and its
+/// history and touch flag from `history(k, i, j)` of pair `k` = `(i, j)` (none: 0, not
+/// touching).
 fn pair_states(
     table: &ContactTable,
     p: &Particles,
     pairs: &[(u32, u32)],
-    old: &Lists,
-    order: &[u32],
+    history: impl Fn(usize, usize, usize) -> Option<(V3, bool)> + Sync,
 ) -> (Vec<f64>, Vec<PairState>, Vec<bool>) {
     let np = pairs.len();
     let mut radsum = vec![0.0; np];
@@ -1188,8 +1196,9 @@ fn pair_states(
         .zip(state.par_chunks_mut(PAIR_CHUNK))
         .zip(touch.par_chunks_mut(PAIR_CHUNK))
         .zip(pairs.par_chunks(PAIR_CHUNK))
-        .for_each(|(((rs, st), tc), new)| {
-            for (((&(i, j), r), s), t) in new.iter().zip(rs).zip(st).zip(tc) {
+        .enumerate()
+        .for_each(|(chunk, (((rs, st), tc), new))| {
+            for (q, (((&(i, j), r), s), t)) in new.iter().zip(rs).zip(st).zip(tc).enumerate() {
                 let (i, j) = (i as usize, j as usize);
                 let c = ContactIn {
                     delta: ZERO,
@@ -1210,7 +1219,7 @@ fn pair_states(
                 s.reff = pc.reff;
                 s.meff = pc.meff;
                 s.coef = pc.coef;
-                if let Some((shear, was)) = carry_over(old, order[i], order[j]) {
+                if let Some((shear, was)) = history(chunk * PAIR_CHUNK + q, i, j) {
                     s.shear = shear;
                     *t = was;
                 }

@@ -19,6 +19,14 @@ pub enum DemError {
     /// The material description is out of range.
     #[error("materials: {0}")]
     Material(#[from] crate::contact::MaterialError),
+    /// A checkpoint cannot be read or does not belong to this run.
+    #[error("{}: {why}", path.display())]
+    Checkpoint {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// What is wrong with it.
+        why: String,
+    },
     /// An option is out of range.
     #[error("option {0}")]
     Option(String),

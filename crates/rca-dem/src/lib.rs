@@ -12,6 +12,7 @@
 //! ([`rng`]).
 
 pub mod cells;
+mod checkpoint;
 pub mod consume;
 pub mod contact;
 pub mod engine;
@@ -28,5 +29,6 @@ pub mod walls;
 #[cfg(test)]
 mod physics_tests;
 
+pub use checkpoint::FILE as CHECKPOINT_FILE;
 pub use error::DemError;
 pub use sim::{DemConfig, Progress, Summary, run, run_with_progress};

@@ -169,6 +169,30 @@ pub fn write_frame(dir: &Path, e: &Engine, lo: V3, hi: V3) -> Result<(), DemErro
     write_file(&dir.join(format!("walls_{step}.local")), &s)
 }
 
+/// Removes the frames (`atoms_N.liggghts`, `pairs_N.local`, `walls_N.local`) of steps after
+/// `step` in `dir`: a run resumed from a checkpoint at `step` writes its own, and must not
+/// leave those of a longer run that was there.
+pub fn remove_frames_after(dir: &Path, step: u64) -> Result<(), DemError> {
+    let entries = std::fs::read_dir(dir).map_err(DemError::io(dir))?;
+    for entry in entries {
+        let path = entry.map_err(DemError::io(dir))?.path();
+        let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
+            continue;
+        };
+        let frame = [
+            ("atoms_", ".liggghts"),
+            ("pairs_", ".local"),
+            ("walls_", ".local"),
+        ]
+        .iter()
+        .find_map(|(a, b)| name.strip_prefix(a)?.strip_suffix(b)?.parse::<u64>().ok());
+        if frame.is_some_and(|n| n > step) {
+            std::fs::remove_file(&path).map_err(DemError::io(&path))?;
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::fmt_g;

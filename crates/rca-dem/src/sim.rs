@@ -8,6 +8,9 @@ use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use serde::{Deserialize, Serialize};
+
+use crate::checkpoint::{self, Checkpoint, RunState};
 use crate::consume::Consumer;
 use crate::engine::Engine;
 use crate::error::DemError;
@@ -50,6 +53,12 @@ pub struct DemConfig {
     pub rolling_friction: Option<f64>,
     /// Write no dump files (timing runs).
     pub no_dumps: bool,
+    /// Simulated time between checkpoints, s: one is written at the first dump step at
+    /// least this long after the last (and at the end of the run); `None` = none.
+    pub checkpoint_every: Option<f64>,
+    /// Go on from the checkpoint in `out` instead of starting (same GEN and options; the
+    /// time may be longer, the thread count other).
+    pub resume: bool,
 }
 
 impl DemConfig {
@@ -71,12 +80,14 @@ impl DemConfig {
             feed_fraction: 0.3,
             rolling_friction: None,
             no_dumps: false,
+            checkpoint_every: None,
+            resume: false,
         }
     }
 }
 
 /// What a run did.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Steps run.
     pub steps: u64,
@@ -263,6 +274,8 @@ struct Schedule {
     prefill_every: u64,
     /// The step after which consumption runs (never before the prefill ends).
     n_start: u64,
+    /// Steps between checkpoints (`None`: none).
+    checkpoint_every: Option<u64>,
 }
 
 impl Schedule {
@@ -275,6 +288,15 @@ impl Schedule {
         let n_prefill = steps_of("prefill", cfg.prefill, dt)?.min(n_run);
         let prefill_every = steps_of("prefill_dt", cfg.prefill_dt, dt)?.max(1);
         let n_start = steps_of("consume_start", cfg.consume_start, dt)?.max(n_prefill);
+        let checkpoint_every = match cfg.checkpoint_every {
+            Some(t) if t.is_nan() || t <= 0.0 => {
+                return Err(DemError::Option(format!(
+                    "--checkpoint-every must be a time > 0 s, got {t}"
+                )));
+            }
+            Some(t) => Some(steps_of("--checkpoint-every", t, dt)?.max(1)),
+            None => None,
+        };
         if cfg.consume_every == 0 {
             return Err(DemError::Option("consume_every must be at least 1".into()));
         }
@@ -291,6 +313,7 @@ impl Schedule {
             n_prefill,
             prefill_every,
             n_start,
+            checkpoint_every,
         })
     }
 }
@@ -360,6 +383,10 @@ struct Run<'a> {
     log: Log,
     /// Σ particles over the steps done.
     particle_steps: u64,
+    /// Step of the last checkpoint written or resumed from (0: none).
+    last_checkpoint: u64,
+    /// Wall-clock time of the stepping loops of earlier sessions (a resumed run), s.
+    wall_before: f64,
 }
 
 impl<'a> Run<'a> {
@@ -413,6 +440,8 @@ impl<'a> Run<'a> {
             sum,
             log: Log::new(cfg, case, dt),
             particle_steps: 0,
+            last_checkpoint: 0,
+            wall_before: 0.0,
         }
     }
 
@@ -590,8 +619,10 @@ impl<'a> Run<'a> {
     }
 
     /// The end of the run: flushes the logs, appends the loop-time line to `log.furnace`
-    /// and gives the summary (`wall`: wall-clock time of the stepping loop, s).
+    /// and gives the summary (`wall`: wall-clock time of this session's stepping loop, s;
+    /// earlier sessions' of a resumed run are added).
     fn finish(self, wall: f64) -> Result<Summary, DemError> {
+        let wall = self.wall_before + wall;
         self.log.flush()?;
         let log_path = &self.log.thermo_path;
         let e = &self.e;
@@ -623,20 +654,169 @@ impl<'a> Run<'a> {
     }
 }
 
+/// Removes the last line of `text` (which ends with a newline).
+fn drop_last_line(text: &mut String) {
+    let body = text.strip_suffix('\n').unwrap_or(text);
+    let cut = body.rfind('\n').map_or(0, |k| k + 1);
+    text.truncate(cut);
+}
+
+/// `GEN/case.toml` and the scene's text: a checkpoint belongs to the GEN they come from.
+struct GenTexts {
+    case_toml: String,
+    scene_toml: String,
+}
+
+impl GenTexts {
+    fn read(cfg: &DemConfig, fur: &Furnace) -> Result<GenTexts, DemError> {
+        let read = |p: PathBuf| std::fs::read_to_string(&p).map_err(DemError::io(&p));
+        Ok(GenTexts {
+            case_toml: read(cfg.gen_dir.join("case.toml"))?,
+            scene_toml: read(fur.scene_path.clone())?,
+        })
+    }
+}
+
+impl Run<'_> {
+    /// Whether a checkpoint is due after `step`: at the first dump step at least the
+    /// checkpoint interval after the last, and at the end of the run.
+    fn checkpoint_due(&self, step: u64) -> bool {
+        let s = self.sched;
+        s.checkpoint_every.is_some_and(|every| {
+            step == s.n_run
+                || (step.is_multiple_of(s.dump_every) && step - self.last_checkpoint >= every)
+        })
+    }
+
+    /// Whether the log rows of `step` are there only because the run ends at it (a longer
+    /// run has none at that step).
+    fn end_only_rows(&self, step: u64) -> bool {
+        let s = self.sched;
+        step == s.n_run
+            && !step.is_multiple_of(s.dump_every)
+            && step != s.n_prefill
+            && step != s.n_start
+    }
+
+    /// Writes the checkpoint of the state after the step just done (`wall`: this
+    /// session's loop time so far, s), and the logs as they are. The logs in the checkpoint
+    /// leave out rows that only the end of this run writes, so that a continuation to a
+    /// longer time has the log of a run that was that long from the start.
+    fn save_checkpoint(&mut self, texts: &GenTexts, wall: f64) -> Result<(), DemError> {
+        let (mut thermo, mut csv) = (self.log.thermo.clone(), self.log.csv.clone());
+        if self.end_only_rows(self.e.step) {
+            drop_last_line(&mut thermo);
+            drop_last_line(&mut csv);
+        }
+        let ck = Checkpoint {
+            case_toml: texts.case_toml.clone(),
+            scene_toml: texts.scene_toml.clone(),
+            options: checkpoint::options(self.cfg),
+            schedule: (self.sched.n_prefill, self.sched.n_start),
+            engine: self.e.snapshot(),
+            run: RunState {
+                batches_done: self.batches_done,
+                next_id: self.next_id,
+                sum: self.sum.clone(),
+                thermo,
+                csv,
+                particle_steps: self.particle_steps,
+                wall_s: self.wall_before + wall,
+            },
+        };
+        self.log.flush()?;
+        checkpoint::save(&self.cfg.out, &ck)?;
+        self.last_checkpoint = self.e.step;
+        Ok(())
+    }
+
+    /// Goes on from the checkpoint in the output directory, after checking that it is one
+    /// of this GEN and these options, and not beyond the end of this run.
+    fn resume(&mut self, texts: &GenTexts) -> Result<(), DemError> {
+        let out = &self.cfg.out;
+        let ck = checkpoint::load(out)?;
+        let refuse = |why: String| DemError::Checkpoint {
+            path: out.join(checkpoint::FILE),
+            why,
+        };
+        let dt = self.fur.dt;
+        if ck.case_toml != texts.case_toml || ck.scene_toml != texts.scene_toml {
+            return Err(refuse(format!(
+                "written for another GEN ({} or scene.toml differs); resume with the GEN the run started from",
+                self.cfg.gen_dir.join("case.toml").display()
+            )));
+        }
+        let changes = checkpoint::option_changes(&ck.options, &checkpoint::options(self.cfg));
+        if !changes.is_empty() {
+            return Err(refuse(format!(
+                "written with other options ({}); only --time and --threads may change",
+                changes.join(", ")
+            )));
+        }
+        let at = ck.engine.step();
+        if at > self.sched.n_run {
+            return Err(refuse(format!(
+                "at {} s, after the end of this run (--time {} s)",
+                fmt_g(at as f64 * dt, 6),
+                self.cfg.time
+            )));
+        }
+        if ck.schedule != (self.sched.n_prefill, self.sched.n_start) {
+            return Err(refuse(format!(
+                "its run ended at {} s, inside the prefill or before the consumption start, so its schedule was not this run's; it can only be resumed to its own end",
+                fmt_g(at as f64 * dt, 6)
+            )));
+        }
+        self.e
+            .restore(ck.engine)
+            .map_err(|e| refuse(format!("inconsistent state: {e}")))?;
+        crate::output::remove_frames_after(out, at)?;
+        let r = ck.run;
+        self.batches_done = r.batches_done;
+        self.next_id = r.next_id;
+        self.sum = r.sum;
+        self.log.thermo = r.thermo;
+        self.log.csv = r.csv;
+        self.particle_steps = r.particle_steps;
+        self.wall_before = r.wall_s;
+        self.last_checkpoint = at;
+        if self.end_only_rows(at) {
+            // Resumed to its own end: the rows the checkpoint left out.
+            self.log
+                .row(&self.e, &self.sum, at >= self.sched.n_start, dt);
+        }
+        Ok(())
+    }
+}
+
 /// The run on the current thread pool: loads GEN, checks the options, copies the scene into
-/// the output, then steps through the schedule.
+/// the output, then steps through the schedule (from the checkpoint in the output when
+/// resuming), writing the checkpoints due.
 fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
     let fur: Furnace = load(&cfg.gen_dir, cfg.rolling_friction)?;
     let sched = Schedule::new(cfg, fur.dt)?;
     std::fs::create_dir_all(&cfg.out).map_err(DemError::io(&cfg.out))?;
     let scene_copy = cfg.out.join("scene.toml");
     std::fs::copy(&fur.scene_path, &scene_copy).map_err(DemError::io(&scene_copy))?;
+    let texts = GenTexts::read(cfg, &fur)?;
 
     let mut run = Run::new(cfg, &fur, sched);
-    run.start()?;
+    if cfg.resume {
+        run.resume(&texts)?;
+    } else {
+        // A checkpoint of an earlier run in this directory must not be resumed into this one.
+        let stale = cfg.out.join(checkpoint::FILE);
+        if stale.exists() {
+            std::fs::remove_file(&stale).map_err(DemError::io(&stale))?;
+        }
+        run.start()?;
+    }
     let t0 = Instant::now();
-    for _ in 0..sched.n_run {
+    while run.e.step < sched.n_run {
         let step = run.step()?;
+        if run.checkpoint_due(step) {
+            run.save_checkpoint(&texts, t0.elapsed().as_secs_f64())?;
+        }
         if step.is_multiple_of(500) || step == sched.n_run {
             progress(step, sched.n_run, run.e.p.len());
         }

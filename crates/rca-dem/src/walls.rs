@@ -34,7 +34,7 @@ pub struct Wall {
 }
 
 /// A particle touching a wall.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WallHit {
     /// Particle centre minus contact point, m (points from the wall into the burden).
     pub delta: V3,

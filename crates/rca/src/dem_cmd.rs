@@ -1,4 +1,5 @@
-//! `rca dem GEN --out DIR [--time S] [--dump-every S] [--seed N] [--threads N] [--quiet]`:
+//! `rca dem GEN --out DIR [--time S] [--dump-every S] [--seed N] [--threads N] [--quiet]
+//! [--checkpoint-every S] [--resume]`:
 //! arguments → `rca_dem::DemConfig` → `rca_dem::run_with_progress`, with a progress bar and
 //! the closing line on stderr.
 
@@ -50,6 +51,15 @@ pub(crate) struct DemArgs {
     /// not removed: dumps of different runs would mix).
     #[arg(long)]
     pub overwrite: bool,
+    /// Write a checkpoint (OUT/dem_checkpoint.bin, replaced each time) at the first dump at
+    /// least S simulated seconds after the last one, and at the end, for --resume.
+    #[arg(long, value_name = "S")]
+    pub checkpoint_every: Option<f64>,
+    /// Go on from the checkpoint in OUT (a run stopped, or one to continue to a longer
+    /// --time): same GEN and options, --threads may differ; the files are those of a run
+    /// that was never stopped.
+    #[arg(long, conflicts_with = "overwrite")]
+    pub resume: bool,
 }
 
 /// A dump or log of an earlier run in `out`, if any: `rca dem` would mix its dumps with them.
@@ -65,6 +75,7 @@ fn earlier_run(out: &std::path::Path) -> Option<PathBuf> {
                 .unwrap_or_default();
             name == "dem_log.csv"
                 || name == "log.furnace"
+                || name == rca_dem::CHECKPOINT_FILE
                 || (name.starts_with("atoms_") && name.ends_with(".liggghts"))
                 || (name.starts_with("pairs_") || name.starts_with("walls_"))
                     && name.ends_with(".local")
@@ -76,7 +87,15 @@ fn earlier_run(out: &std::path::Path) -> Option<PathBuf> {
 
 /// Runs `rca dem`.
 pub(crate) fn main(args: DemArgs) -> anyhow::Result<()> {
+    if args.resume && !args.out.join(rca_dem::CHECKPOINT_FILE).is_file() {
+        anyhow::bail!(
+            "{}: no checkpoint ({}) to resume from; a run writes one with --checkpoint-every S",
+            args.out.display(),
+            rca_dem::CHECKPOINT_FILE
+        );
+    }
     if !args.overwrite
+        && !args.resume
         && let Some(f) = earlier_run(&args.out)
     {
         anyhow::bail!(
@@ -100,6 +119,8 @@ pub(crate) fn main(args: DemArgs) -> anyhow::Result<()> {
     cfg.consume_start = args.consume_start;
     cfg.rolling_friction = args.rolling_friction;
     cfg.no_dumps = args.no_dumps;
+    cfg.checkpoint_every = args.checkpoint_every;
+    cfg.resume = args.resume;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
