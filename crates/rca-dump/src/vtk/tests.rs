@@ -68,6 +68,35 @@ fn xml(body_points: &str, body_data: &str, extra_attrs: &str, appended: &[u8]) -
     s
 }
 
+/// VTK 9 writes InformationKey children into a DataArray (empty ones, and ones with
+/// `Value` children and text); a CellData section may come before the Points. Neither moves
+/// a value: before the fix an empty child swallowed the rest of the file's arrays.
+#[test]
+fn information_keys_and_cell_data_move_no_value() {
+    let info_empty = "<InformationKey name=\"UNITS\" location=\"vtkDataArray\"/>";
+    let info_full = "<InformationKey name=\"L2_NORM_RANGE\" location=\"vtkDataArray\" length=\"2\"><Value index=\"0\">99</Value><Value index=\"1\">98</Value></InformationKey>";
+    let ascii = |ty: &str, name: &str, comps: usize, vals: &str, child: &str| {
+        format!(
+            "<DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{comps}\" format=\"ascii\">{child}\n{vals}\n</DataArray>\n"
+        )
+    };
+    let data = ascii("Int64", "id", 1, "7 8 9", info_empty)
+        + &ascii("Int32", "type", 1, "1 2 1", info_full)
+        + &ascii("Float64", "radius", 1, "0.01 0.02 0.015", info_empty);
+    let pts = flat()
+        .iter()
+        .map(|x| format!("{x:?}"))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let points = ascii("Float64", "Points", 3, &pts, info_full);
+    let f = format!(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"3\" NumberOfCells=\"0\">\n<PointData>\n{data}</PointData>\n<CellData>\n{}</CellData>\n<Points>\n{points}</Points>\n<Cells>\n{}</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n",
+        ascii("Float64", "cell_value", 1, "", info_empty),
+        ascii("Int64", "connectivity", 1, "", "")
+    );
+    check(&read_points(f.as_bytes(), Path::new("t_1.vtu")).unwrap());
+}
+
 #[test]
 fn appended_raw_with_64_bit_headers() {
     let mut data = Vec::new();

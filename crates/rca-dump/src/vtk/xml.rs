@@ -62,6 +62,8 @@ struct Parsed {
     kind: String,
     enc: Enc,
     pieces: Vec<Vec<Raw>>,
+    /// The `NumberOfPoints` each `Piece` declares (`None`: absent or not a number).
+    declared_points: Vec<Option<usize>>,
     /// `(name, file)` of each multiblock `DataSet`.
     datasets: Vec<(String, String)>,
     /// Bytes after the `_` of `AppendedData`, and whether they are base64.
@@ -169,6 +171,7 @@ impl Parsed {
                 compressor: Compressor::None,
             },
             pieces: Vec::new(),
+            declared_points: Vec::new(),
             datasets: Vec::new(),
             appended,
         }
@@ -195,7 +198,10 @@ impl Walk {
         path: &Path,
     ) -> Result<(), DumpError> {
         if self.current.is_some() {
-            self.inner += 1;
+            // A child of the DataArray (VTK 9's InformationKey): an empty one has no end.
+            if !empty {
+                self.inner += 1;
+            }
             return Ok(());
         }
         match e.name().as_ref() {
@@ -203,7 +209,11 @@ impl Walk {
                 out.kind = attr(e, b"type").unwrap_or_default();
                 out.enc = encoding(e, path)?;
             }
-            b"Piece" => out.pieces.push(Vec::new()),
+            b"Piece" => {
+                out.pieces.push(Vec::new());
+                out.declared_points
+                    .push(attr(e, b"NumberOfPoints").and_then(|n| n.trim().parse().ok()));
+            }
             b"Points" => self.place = Place::Points,
             b"PointData" => self.place = Place::PointData,
             b"Coordinates" => self.place = Place::Coordinates,
@@ -248,7 +258,10 @@ impl Walk {
             {
                 push(out, c);
             }
-        } else if matches!(name, b"Points" | b"PointData" | b"Coordinates") {
+        } else if matches!(
+            name,
+            b"Points" | b"PointData" | b"Coordinates" | b"CellData"
+        ) {
             self.place = Place::Other;
         }
     }
@@ -507,6 +520,20 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Points, DumpError> {
     }
     if !seen_points && !p.pieces.iter().all(Vec::is_empty) {
         return Err(err(path, "the VTK file has no Points"));
+    }
+    // What the pieces declare is what must have been read: an array lost in the walk (or
+    // a file cut inside its Points) is an error, not a frame with fewer particles.
+    let declared: Option<usize> = p.declared_points.iter().copied().sum();
+    if let Some(n) = declared
+        && n != out.xyz.len()
+    {
+        return Err(err(
+            path,
+            format!(
+                "the pieces declare {n} points (NumberOfPoints) and their Points arrays hold {}",
+                out.xyz.len()
+            ),
+        ));
     }
     Ok(out)
 }
