@@ -109,6 +109,13 @@ impl RunOptions {
         }
     }
 
+    /// The CSV writer of this run's table (MPI ranks and the one-process run use the same).
+    pub fn table(&self) -> Table {
+        Table {
+            header: self.table_header(),
+        }
+    }
+
     /// The key fields of each line of one frame, in the order the run writes them
     /// ([`Header::frame_keys`]).
     pub fn frame_keys(&self) -> Vec<Vec<String>> {
@@ -470,9 +477,7 @@ pub fn run(
         },
         scene,
         opts,
-        table: Table {
-            header: opts.table_header(),
-        },
+        table: opts.table(),
         vtk: opts
             .vtk
             .as_ref()

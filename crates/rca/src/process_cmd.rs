@@ -323,9 +323,7 @@ fn execute(
     let sweep = !variants.is_empty();
     let mut opts = options(a, modes, pool.current_num_threads(), long || sweep)?;
     opts.variants = variants;
-    let table = Table {
-        header: opts.table_header(),
-    };
+    let table = opts.table();
     let frame_keys = opts.frame_keys();
     opts.vtk = vtk;
     opts.export_matrix = outputs.export_matrix;
