@@ -137,6 +137,88 @@ def window_errors(name, mode, t0, t_end):
     return out
 
 
+def power_law(xs, ys):
+    """Least-squares fit of log y = c + p log x: (exp c, p)."""
+    p, c = np.polyfit(np.log(xs), np.log(ys), 1)
+    return float(math.exp(c)), float(p)
+
+
+def what_to_run(fit, cost_rows, sp):
+    """The table of what to run for 20 / 10 / 5 % of the value at the paper's resolution
+    (electrode–bath–electrode, 1/mean conductance), every input measured here:
+    * the resolution bias (R(n_r) - R(19)) / R(19) = a (1/n_r - 1/19) / R(19) of the fit;
+    * the statistical error of k runs with windows of L s: sqrt((s1^2 / L + s_run^2) / k),
+      s1 = sem/mean x sqrt(L) and s_run^2 = seed sd^2 - sem^2 (run-to-run scatter beyond the
+      window's sampling) at the finest level with 2+ seeds;
+    * a direct run must have bias <= target / 2 and statistical error <= target / 2, with the
+      number of runs k that costs least (each run pays the warm-up);
+    * particles(n_r) and the warm-up (window start) against n_r from the ladder's runs
+      (power law, and proportional to n_r); speed: rca dem's and LIGGGHTS' particle-steps/s
+      per core (benches/dem_speed), log-log extrapolated from the two largest sizes measured
+      (rca dem slows with size, LIGGGHTS speeds up; LIGGGHTS is held at its largest value)."""
+    out = ["### What to run (electrode–bath–electrode, error against the fit's value at n_r = 19)\n"]
+    if not fit or not cost_rows:
+        return out + ["(needs the fit and the error-against-cost rows)", ""]
+    levels = level_stats("rca_dem", "electrode:base", "mean_from_conductance_mohm")
+    r19, a = fit["pred"], fit["a"]
+    n_rs = [l[0] for l in levels]
+    p0, pexp = power_law(n_rs, [l[5] for l in levels])
+    warm_per_nr = float(np.mean([c[2] / c[0] for c in cost_rows]))
+    # The finest level with 2+ seeds sets the statistics (they improve with n_r, so this errs
+    # on the side of cost).
+    fine = max((l for l in levels if l[4] > 1), key=lambda l: l[0])
+    crow = min(cost_rows, key=lambda c: abs(c[0] - fine[0]))
+    s1 = crow[3] / 100 * math.sqrt(crow[4])
+    sem_rel = fine[3] / fine[1]
+    s_run = math.sqrt(max(0.0, (fine[2] / fine[1]) ** 2 - sem_rel ** 2))
+    by_size = defaultdict(list)
+    for n, r in sp["rca1"]:
+        by_size[n].append(r)
+    big = sorted((n, float(np.median(v))) for n, v in by_size.items())[-2:]
+    r_c, r_p = power_law([b[0] for b in big], [b[1] for b in big])
+    lig_top = max(sp["lig1"])[1] if "lig1" in sp else float("nan")
+    two_thread = 1.6  # rca dem 1 → 2 threads at 1/6 and 1/4 (docs/dem.md, measured)
+    out.append(f"Inputs: fit R(19) = {r19:.3g} mΩ, a = {a:.3g} mΩ; particles ≈ {p0:.0f}·n_r^{pexp:.2f}; "
+               f"warm-up ≈ {warm_per_nr:.1f} s × n_r; at n_r = {fine[0]:.2f}: s1 = {100 * s1:.1f} %·√s, "
+               f"run-to-run scatter {100 * s_run:.1f} %; rca dem ≈ {r_c:.3g}·N^{r_p:.3f} particle-steps/s "
+               f"per core, LIGGGHTS ≈ {lig_top:.3g} (held); rca dem on 2 threads {two_thread}× one.\n")
+    out.append("| target | n_r needed (bias ≤ target/2) | particles | runs × window s (stat ≤ target/2) | "
+               "simulated s per run | rca dem core-h | rca dem wall on 2 cores, h | LIGGGHTS core-h |")
+    out.append("|---|---|---|---|---|---|---|---|")
+    for target in (0.20, 0.10, 0.05):
+        half = target / 2
+        inv = half * r19 / a + 1 / N_R_PAPER
+        n_r = 1 / inv if a > 0 else fine[0]
+        parts = p0 * n_r ** pexp
+        # The cheapest number of runs: each pays the warm-up, fewer need longer windows.
+        k_min = math.floor(s_run ** 2 / half ** 2) + 1
+        k, need_l = min(((j, s1 ** 2 / (j * half ** 2 - s_run ** 2)) for j in range(k_min, k_min + 50)),
+                        key=lambda c: c[0] * (warm_per_nr * n_r + c[1]))
+        sim = warm_per_nr * n_r + need_l
+        psteps = k * parts * sim / DT
+        rca_rate = r_c * parts ** r_p
+        rca_h = psteps / rca_rate / 3600
+        out.append(f"| {100 * target:.0f} % | {n_r:.1f} | {parts:.3g} | {k} × {need_l:.0f} | {sim:.0f} | "
+                   f"{rca_h:.3g} | {rca_h / two_thread:.3g} | {psteps / lig_top / 3600:.3g} |")
+    out.append("")
+    # What the ladder and its extrapolation cost instead: the runs behind the fit.
+    used = [r for r in rows if r["engine"] == "rca_dem" and r["mode"] == "electrode:base"
+            and any(abs(r["n_r"] - l[0]) < 1e-9 and l[4] > 1 for l in levels)]
+    t_fit = {}
+    for l in levels:
+        ts = defaultdict(int)
+        for r in used:
+            if abs(r["n_r"] - l[0]) < 1e-9:
+                ts[float(r["simulated_s"])] += 1
+        t_fit[l[0]] = max((t for t, n in ts.items() if n == l[4]), default=None)
+    used = [r for r in used if t_fit.get(r["n_r"]) == float(r["simulated_s"])]
+    core_h = sum(r["wall_s"] for r in used) / 3600
+    out.append(f"The ladder instead ({len(used)} rca dem runs at {len(t_fit)} levels, {core_h:.3g} core-h as "
+               f"measured here on a shared machine) extrapolates to {r19:.3g} ± {fit['pred_sd']:.2g} mΩ at "
+               f"n_r = 19 ({100 * fit['pred_sd'] / r19:.0f} %, if R = R∞ + a/n_r holds).\n")
+    return out
+
+
 def main():
     os.makedirs(IMG, exist_ok=True)
     md = []
@@ -183,8 +265,8 @@ def main():
 
     md.append("### Per level\n")
     md.append("| engine | mode | n_r | particles | T s | seeds | mean over connected frames, mΩ (seed sd) | "
-              "1/mean conductance, mΩ (seed sd) | within-run sem, mΩ | open frames |")
-    md.append("|---|---|---|---|---|---|---|---|---|---|")
+              "its within-run sem, mΩ | 1/mean conductance, mΩ (seed sd) | its within-run sem, mΩ | open frames |")
+    md.append("|---|---|---|---|---|---|---|---|---|---|---|")
     for engine in engines:
         for mode in PAPER:
             a = level_stats(engine, mode, "mean_mohm")
@@ -199,9 +281,9 @@ def main():
                 steady = sum(1 for r in rs if STEADY.get((engine, r["scale"], r["seed"], t_run)))
                 open_share = 1 - sum(r["connected_frames"] for r in rs) / sum(r["frames"] for r in rs)
                 g = b.get(n_r)
-                gtxt = f"{g[1]:.3g} ({g[2]:.2g})" if g else "—"
+                gtxt = f"{g[1]:.3g} ({g[2]:.2g}) | {g[3]:.2g}" if g else "— | —"
                 md.append(f"| {engine} | {mode} | {n_r:.2f} | {parts:.0f} | {t_run:g} | {k} ({steady} steady) | "
-                          f"{m:.3g} ({sd:.2g}) | {gtxt} | {sem:.2g} | {100 * open_share:.0f} % |")
+                          f"{m:.3g} ({sd:.2g}) | {sem:.2g} | {gtxt} | {100 * open_share:.0f} % |")
     md.append("")
     md.append("### Fit R = R∞ + a / n_r (1/mean conductance, levels with 2+ seeds, weights 1/seed-sem²)\n")
     md.append("| engine | mode | levels | R∞, mΩ | at n_r = 19, mΩ | paper, mΩ | χ²/dof |")
@@ -300,6 +382,7 @@ def main():
         md.append(f"| {c[0]:.2f} | {c[1]:.0f} | {c[2]:.0f} | {c[3]:.1f} % | {c[4]:.0f} | {c[5]:.0f}, {c[6]:.2g} | "
                   f"{c[7]:.0f}, {c[8]:.2g} | {c[9]:.0f}, {c[10]:.2g} |")
     md.append("")
+    md += what_to_run(fits.get(("rca_dem", "electrode:base")), cost_rows, sp)
     open(os.path.join(HERE, "tables.md"), "w").write("\n".join(md) + "\n")
     print("\n".join(md))
 
