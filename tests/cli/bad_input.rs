@@ -570,3 +570,45 @@ fn the_same_error_in_every_frame_is_said_once_with_the_count() {
         r.stderr
     );
 }
+
+/// A scene without `pair_keywords` for a deck whose compute has other keywords: the error
+/// says what the columns were taken for and which setting to give, not only the value.
+#[test]
+fn contact_columns_read_by_default_keywords_say_which_setting_to_give() {
+    let dir = copy_fixture("liggghts_small");
+    let scene = dir.path().join("scene.toml");
+    let text: String = std::fs::read_to_string(&scene)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("pair_keywords"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&scene, text).unwrap();
+    let d = dir.path().to_str().unwrap();
+    let r = run(&["process", d, "--cathode", "electrode", "--anode", "base"]);
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("pairs.local:10")
+            && r.stderr.contains("list them in [dump] pair_keywords"),
+        "{}",
+        r.stderr
+    );
+}
+
+/// A directory where a file is wanted: the I/O error once, and what each command takes.
+#[test]
+fn a_directory_for_a_file_is_said_once_with_what_is_wanted() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    for args in [vec!["inspect", d], vec!["summary", d]] {
+        let r = run(&args);
+        assert_eq!(r.code, 2, "{}", r.stderr);
+        assert_eq!(
+            r.stderr.matches("Is a directory").count(),
+            1,
+            "{}",
+            r.stderr
+        );
+        assert!(r.stderr.contains("a CSV"), "{}", r.stderr);
+    }
+}

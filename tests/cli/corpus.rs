@@ -197,8 +197,9 @@ fn bad_input_corpus() {
                     format!("{}{}", &t[..i], &t[j..])
                 })
             }),
-            code: 2,
-            statuses: &["ok"],
+            // That frame's row is an error; the frames after it are still read in step.
+            code: 1,
+            statuses: &["ok", "error", "ok"],
             message: "atoms_50500.liggghts: timestep 50500: the pair contact dump has no frame for this timestep (read",
         },
         Case {

@@ -130,6 +130,20 @@ fn gzip_and_thread_count_give_identical_bytes() {
         std::fs::write(dir.path().join(format!("{f}.gz")), enc.finish().unwrap()).unwrap();
         std::fs::remove_file(p).unwrap();
     }
+    // The scene's globs, written for the plain files, find the gzipped ones as well.
+    let unchanged = process(dir.path().to_str().unwrap(), &["--threads", "2"]).stdout;
+    assert_eq!(reference, unchanged);
+    // A frame there both plain and gzipped is read once.
+    std::fs::copy(
+        fixture("liggghts_small").join("atoms_50500.liggghts"),
+        dir.path().join("atoms_50500.liggghts"),
+    )
+    .unwrap();
+    assert_eq!(
+        reference,
+        process(dir.path().to_str().unwrap(), &["--threads", "2"]).stdout
+    );
+    std::fs::remove_file(dir.path().join("atoms_50500.liggghts")).unwrap();
     let scene = std::fs::read_to_string(dir.path().join("scene.toml"))
         .unwrap()
         .replace("\"atoms_*.liggghts\"", "\"atoms_*.liggghts.gz\"")

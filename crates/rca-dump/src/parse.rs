@@ -720,9 +720,28 @@ fn parse_local(
         delta: want_delta.then(|| Vec::with_capacity(n)),
         pos: want_pos.then(|| Vec::with_capacity(n)),
     };
-    parse_local_rows(raw, &h, layout, pos_base, &mut rows, &fast)?;
+    parse_local_rows(raw, &h, layout, pos_base, &mut rows, &fast)
+        .map_err(|e| selection_hint(e, selected.is_some(), layout.source))?;
     let LocalCols { ids, delta, pos } = rows;
     Ok(LocalRows { h, ids, delta, pos })
+}
+
+/// A row error of a dump whose header's `c_ID[n]` columns were read as a selection of the
+/// scene's keywords, with what that assumed: when the deck's compute was given other
+/// keywords (and the scene none), the columns mean something else and the error names a
+/// value, not the cause.
+fn selection_hint(e: DumpError, selected: bool, source: LocalSource) -> DumpError {
+    match e {
+        DumpError::Syntax { path, line, msg } if selected => DumpError::Syntax {
+            path,
+            line,
+            msg: format!(
+                "{msg} (the header's c_ID[n] columns were read as those columns of the scene's {0}, LIGGGHTS' default set if the scene gives none; if the deck's compute has other keywords, list them in [dump] {0})",
+                keywords_setting(source)
+            ),
+        },
+        e => e,
+    }
 }
 
 /// The scene's setting that gives a compute's keywords (for error messages).

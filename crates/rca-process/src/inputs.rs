@@ -26,6 +26,9 @@ fn has_glob(s: &str) -> bool {
     s.contains(['*', '?', '['])
 }
 
+/// The files `pattern` (relative to `base`) matches, and the gzipped ones its `.gz` form
+/// matches (a gzipped dump is read as the plain one; where both `X` and `X.gz` are there,
+/// `X` is taken, so no frame is read twice).
 fn expand(base: &Path, pattern: &str, key: &str) -> Result<Vec<PathBuf>, ProcessError> {
     let full = base.join(pattern);
     let text = full.to_string_lossy().into_owned();
@@ -35,12 +38,24 @@ fn expand(base: &Path, pattern: &str, key: &str) -> Result<Vec<PathBuf>, Process
     } else {
         format!("{escaped_base}/{pattern}")
     };
-    let mut out: Vec<PathBuf> = glob::glob(&pat)
-        .map_err(|e| ProcessError::Input(format!("{key}: bad pattern {pattern:?}: {e}")))?
-        .filter_map(Result::ok)
-        .filter(|p| p.is_file())
-        .collect();
+    let matches = |pat: &str| -> Result<Vec<PathBuf>, ProcessError> {
+        Ok(glob::glob(pat)
+            .map_err(|e| ProcessError::Input(format!("{key}: bad pattern {pattern:?}: {e}")))?
+            .filter_map(Result::ok)
+            .filter(|p| p.is_file())
+            .collect())
+    };
+    let mut out = matches(&pat)?;
+    if !pattern.ends_with(".gz") {
+        let plain: std::collections::HashSet<PathBuf> = out.iter().cloned().collect();
+        for gz in matches(&format!("{pat}.gz"))? {
+            if !plain.contains(&gz.with_extension("")) && !plain.contains(&gz) {
+                out.push(gz);
+            }
+        }
+    }
     out.sort();
+    out.dedup();
     if out.is_empty() {
         return Err(ProcessError::Input(format!(
             "{key} = {pattern:?} matches no file ({text})"

@@ -497,6 +497,7 @@ pub fn run(
     loop {
         let Batch {
             frames: batch,
+            missing,
             pending,
             finished,
             skipped,
@@ -514,15 +515,26 @@ pub fn run(
         // The next batch is read while this one is processed, so the pool is never idle
         // while a batch is read (with one thread, this is just the two in turn).
         let more = pending.is_none() && !finished && !batch.is_empty();
-        let (results, following) = rayon::join(
+        let (mut results, following) = rayon::join(
             || {
                 batch
                     .par_iter()
-                    .map(|(input, _)| work.lines(input))
+                    .enumerate()
+                    .map(|(k, (input, _))| {
+                        if missing.iter().any(|(m, _)| *m == k) {
+                            // Its error is put in below; nothing to compute.
+                            Err(ProcessError::Input(String::new()))
+                        } else {
+                            work.lines(input)
+                        }
+                    })
                     .collect::<Vec<Result<FrameLines, ProcessError>>>()
             },
             || more.then(|| reading.batch(batch_size, opts)),
         );
+        for (k, e) in missing {
+            results[k] = Err(e);
+        }
         write_batch(&work, &mut out, results, &batch, &mut summary, on_event)?;
         if let Some(v) = &work.vtk {
             v.write_collections()?;
@@ -646,6 +658,9 @@ impl Reading {
 struct Batch {
     /// Each frame's inputs, and whether it is the last of its file.
     frames: Vec<(FrameInput, bool)>,
+    /// Frames (index into `frames`) a contact dump has no frame for: their error, written
+    /// as their row instead of a result.
+    missing: Vec<(usize, ProcessError)>,
     /// An error met after the frames (reported once they are written).
     pending: Option<ProcessError>,
     /// No frame is left.
@@ -662,6 +677,7 @@ impl Reading {
     fn batch(&mut self, size: usize, opts: &RunOptions) -> Batch {
         let mut out = Batch {
             frames: Vec::with_capacity(size),
+            missing: Vec::new(),
             pending: None,
             finished: false,
             skipped: Vec::new(),
@@ -680,7 +696,8 @@ impl Reading {
                 }
             };
             // Outer error: the dump could not be read (fatal). Inner error: it has no frame
-            // for this timestep (a warning on the last frame, fatal before it).
+            // for this timestep (a warning on the last frame, that frame's error row before
+            // it: the frames after it are still read in step).
             type Took = Result<Option<RawFrame>, ProcessError>;
             let take = |s: &mut Option<LocalStream>| -> Result<Took, ProcessError> {
                 match s {
@@ -733,15 +750,35 @@ impl Reading {
                         self.recycle(input);
                     }
                 }
-                Ok((Err(missing), _)) | Ok((_, Err(missing))) => {
+                Ok((p, w)) => {
+                    let missing = match (p, w) {
+                        (Err(m), w) => (m, None, w.ok().flatten()),
+                        (Ok(p), Err(m)) => (m, p, None),
+                        (Ok(_), Ok(_)) => unreachable!("both found is the arm above"),
+                    };
+                    let (missing, p, w) = missing;
                     if is_last {
                         out.skipped.push(format!(
                             "{missing}; skipping this last frame (still being written?)"
                         ));
-                    } else {
-                        out.pending = Some(missing);
+                        break;
                     }
-                    break;
+                    self.frame_index += 1;
+                    let input = FrameInput {
+                        atoms: raw,
+                        pairs: p,
+                        walls: w,
+                    };
+                    let mine = opts
+                        .partition
+                        .is_none_or(|(rank, ranks)| (self.frame_index - 1) % ranks == rank)
+                        && opts.after.is_none_or(|after| input.atoms.timestep > after);
+                    if mine {
+                        out.missing.push((out.frames.len(), missing));
+                        out.frames.push((input, false));
+                    } else {
+                        self.recycle(input);
+                    }
                 }
             }
         }

@@ -48,19 +48,20 @@ enum Command {
     Process(process_cmd::ProcessArgs),
     /// Resistance of every frame for each value of one or more scene parameters (long CSV).
     #[command(
-        after_help = "Examples:\n  rca sweep dumps/ --pair electrode:base --set reductant.conductivity=2500..10000:7\n  rca sweep dumps/ --pair electrode:base --set reductant.youngs_modulus=250e6..15e9:6:log -o sweep.csv\n  rca plot sweep.csv -o sweep.png --from 1500"
+        after_help = "Examples:\n  rca sweep dumps/ --pair electrode:base --set reductant.conductivity=2500..10000:7\n  rca sweep dumps/ --pair electrode:base --set reductant.youngs_modulus=250e6..15e9:6:log -o sweep.csv\n  rca plot sweep.csv -o sweep.png --from 15"
     )]
     Sweep(process_cmd::SweepArgs),
-    /// Window statistics (n, mean, sd, min, max) of every numeric column of an `rca process`
+    /// Window statistics (n, mean, sd, min, max, and `sem`: the error of the mean with the
+    /// frames' correlation counted, docs/report.md) of every numeric column of an `rca process`
     /// or `rca sweep` CSV, per mode (and swept value), as CSV.
     #[command(
-        after_help = "Examples:\n  rca summary r.csv --from 1500 --to 2000        # seconds (time_s)\n  rca summary r.csv --from 87500 --steps          # timesteps"
+        after_help = "Examples:\n  rca summary r.csv --from 15 --to 40            # seconds (time_s)\n  rca summary r.csv --from 87500 --steps          # timesteps"
     )]
     Summary(report_cmd::SummaryArgs),
     /// Plot an `rca process` or `rca sweep` CSV as PNG or SVG: resistance against time with
     /// the window mean ± sd, or a sweep's window means against the swept value.
     #[command(
-        after_help = "Examples:\n  rca plot r.csv -o resistance.png --from 1500\n  rca plot sweep.csv -o sweep.svg"
+        after_help = "Examples:\n  rca plot r.csv -o resistance.png --from 15\n  rca plot sweep.csv -o sweep.svg"
     )]
     Plot(report_cmd::PlotArgs),
     /// What the scene resolves to on the first frame: particles per material, particles
@@ -187,8 +188,24 @@ fn main() -> ExitCode {
         Err(e) => {
             let _ = std::io::stdout().flush();
             say!("error: {e}");
+            // A cause already quoted by the message above it (`PATH: the I/O error`) is not
+            // said twice.
+            let mut shown = e.to_string();
             for cause in e.chain().skip(1) {
-                say!("  caused by: {cause}");
+                let c = cause.to_string();
+                if !shown.contains(&c) {
+                    say!("  caused by: {c}");
+                    shown.push_str(&c);
+                }
+            }
+            let is_dir = e.chain().any(|c| {
+                c.downcast_ref::<std::io::Error>()
+                    .is_some_and(|io| io.kind() == std::io::ErrorKind::IsADirectory)
+            });
+            if is_dir {
+                say!(
+                    "  (a directory where a file is wanted: `rca process`, `rca sweep` and `rca check` take a directory of dumps; `rca inspect` takes dump files, `rca summary` and `rca plot` a CSV, --scene a scene.toml)"
+                );
             }
             ExitCode::from(2)
         }

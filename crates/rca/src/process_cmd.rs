@@ -161,7 +161,7 @@ fn scene_path(dumps: &str, scene: &Option<PathBuf>) -> Result<PathBuf> {
     let path = scene.clone().unwrap_or_else(|| default_scene_path(dumps));
     if !path.exists() {
         anyhow::bail!(
-            "{}: scene file not found; pass --scene FILE or put scene.toml beside the dumps",
+            "{}: scene file not found; pass --scene FILE or put scene.toml beside the dumps (a scene names the materials, the surfaces and the contact dumps: docs/scene.md; one to start from: fixtures/liggghts_small/scene.toml)",
             path.display()
         );
     }
