@@ -47,6 +47,31 @@ pub(crate) fn axis_unit(column: &str, max_abs: f64) -> AxisUnit {
     }
 }
 
+/// [`axis_unit`] of `table`'s column `column`; a full-furnace resistance that equals the
+/// model resistance in every record (a scene without full-furnace factors, e.g. a lab bed)
+/// is labelled plain `resistance`.
+pub(crate) fn table_axis_unit(
+    table: &crate::table::Table,
+    column: usize,
+    max_abs: f64,
+) -> AxisUnit {
+    let mut u = axis_unit(&table.columns[column], max_abs);
+    let model = table.columns.iter().position(|c| c == "resistance_ohm");
+    if table.columns[column] == "resistance_full_ohm"
+        && let Some(m) = model
+        && table
+            .records
+            .iter()
+            .all(|r| match (r.values[column], r.values[m]) {
+                (Some(a), Some(b)) => a == b || (a.is_nan() && b.is_nan()),
+                (a, b) => a.is_none() && b.is_none(),
+            })
+    {
+        u.label = format!("resistance ({})", u.unit);
+    }
+    u
+}
+
 /// Tick label: plain with at most 6 decimals and no trailing zeros for 1e-3 ≤ |v| < 1e4,
 /// otherwise `2.5e6` (at most 4 significant digits). Hides the rounding noise of tick
 /// positions (`0.30000000000000004` → `0.3`).
@@ -92,6 +117,23 @@ mod tests {
         assert_eq!(axis_unit("resistance_ohm", 4e-5).unit, "µΩ");
         assert_eq!(axis_unit("solve_s", 1.0).label, "solve (s)");
         assert_eq!(axis_unit("n_contacts", 500.0).label, "n_contacts");
+    }
+
+    /// A lab bed's table (full = model resistance) is labelled plain `resistance`; a furnace's
+    /// (full = model × factor) stays `full-furnace`.
+    #[test]
+    fn full_furnace_label_only_with_a_factor() {
+        let head = "timestep,time_s,resistance_ohm,resistance_full_ohm,connected,status\n";
+        let lab = format!("{head}1,0.1,0.5,0.5,true,ok\n2,0.2,inf,inf,false,open\n");
+        let furnace = format!("{head}1,0.1,0.5,0.04,true,ok\n");
+        for (text, max, want) in [
+            (lab, 2.0, "resistance (Ω)"),
+            (furnace, 0.04, "full-furnace resistance (mΩ)"),
+        ] {
+            let t = crate::table::Table::parse(std::path::Path::new("r.csv"), &text).unwrap();
+            let col = t.column("resistance_full_ohm").unwrap();
+            assert_eq!(table_axis_unit(&t, col, max).label, want);
+        }
     }
 
     #[test]

@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use super::font::FAMILY;
 use super::legend::best_corner;
 use super::render::Figure;
-use super::scale::{AxisUnit, axis_unit, tick, tick_exp};
+use super::scale::{AxisUnit, table_axis_unit, tick, tick_exp};
 use super::timeseries::{check_axis, min_max, padded};
 use super::{PlotReport, SkipCounts, palette, tick_label_width};
 use crate::ReportError;
@@ -81,7 +81,7 @@ pub(crate) fn prepare(
             column: column_name.clone(),
         });
     }
-    let y = axis_unit(column_name, max_abs);
+    let y = table_axis_unit(table, column, max_abs);
     for panel in &mut panels {
         panel.fit(y.factor).map_err(|message| ReportError::Range {
             path: table.path.clone(),

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use super::font::FAMILY;
 use super::legend::best_corner;
 use super::render::Figure;
-use super::scale::{AxisUnit, axis_unit, tick};
+use super::scale::{AxisUnit, table_axis_unit, tick};
 use super::{PlotReport, SkipCounts, fmt_mean_sd, palette, tick_label_width};
 use crate::ReportError;
 use crate::stats::Stats;
@@ -78,7 +78,7 @@ pub(crate) fn prepare(
             column: column_name.clone(),
         });
     }
-    let y = axis_unit(column_name, max_abs(&traces));
+    let y = table_axis_unit(table, column, max_abs(&traces));
     scale_traces(&mut traces, y.factor);
     let x_range = padded(min_max(&x_all), 0.02, 0.02);
     let y_range = y_range(&traces);
