@@ -38,12 +38,14 @@ fn dark_pixels(rgb: &[u8], width: u32, rows: std::ops::Range<u32>) -> usize {
 #[test]
 fn time_series_png_and_svg_in_every_layout() {
     let dir = tempfile::tempdir().expect("temp dir");
-    for (name, x_label) in [
-        ("single.csv", "time (s)"),
-        ("single_timings.csv", "time (s)"),
-        ("single_no_dt.csv", "timestep"),
-        ("wide.csv", "time (s)"),
-        ("long.csv", "time (s)"),
+    // The two real lab-bed outputs have no full-furnace factor (full = model resistance).
+    let full = "full-furnace resistance (mΩ)";
+    for (name, x_label, y_label) in [
+        ("single.csv", "time (s)", "resistance (mΩ)"),
+        ("single_timings.csv", "time (s)", "resistance (mΩ)"),
+        ("single_no_dt.csv", "timestep", full),
+        ("wide.csv", "time (s)", full),
+        ("long.csv", "time (s)", full),
     ] {
         let t = table(name);
         let png_path = dir.path().join(format!("{name}.png"));
@@ -61,7 +63,8 @@ fn time_series_png_and_svg_in_every_layout() {
         let svg = std::fs::read_to_string(&svg_path).expect("svg written");
         assert!(svg.starts_with("<svg"), "{name}");
         assert!(svg.contains(x_label), "{name}: no {x_label:?}");
-        assert!(svg.contains("full-furnace resistance (mΩ)"), "{name}");
+        assert!(svg.contains(y_label), "{name}: no {y_label:?}");
+        assert_eq!(svg.contains("full-furnace"), y_label == full, "{name}");
         assert!(svg.contains("mean ± sd"), "{name}");
     }
 }
