@@ -82,9 +82,15 @@ enum Command {
         shell: clap_complete::Shell,
     },
     /// Write the furnace sector geometry: STL meshes, LIGGGHTS deck variables and scene.toml.
+    #[command(
+        after_help = "Examples:\n  rca furnace --case base --scale 12 --diameter-factor 1.5 --out gen   # about 1 000 particles\n  rca furnace --case base --scale 4 --diameter-factor 1.5 --out gen4   # about 32 000 (docs/convergence.md)"
+    )]
     Furnace(FurnaceArgs),
     /// Run the native DEM reference on a scene written by `rca furnace`, writing
     /// LIGGGHTS-format dumps that `rca process` reads.
+    #[command(
+        after_help = "Examples:\n  rca dem gen --out run --time 16 && rca process run --cathode electrode --anode base\n  rca dem gen4 --out run4 --time 120 --checkpoint-every 5            # a long run, checkpointed\n  rca dem gen4 --out run4 --time 120 --checkpoint-every 5 --resume   # after it was stopped"
+    )]
     Dem(dem_cmd::DemArgs),
 }
 
