@@ -15,8 +15,9 @@
 # --checkpoint-every`); a run stopped in the middle (the session ended, the machine was needed)
 # goes on from it when the script is run again (`--resume`: the same bytes as a run never
 # stopped), so runs longer than a session (1/3: about 5 h on one core) finish over several.
-# Its wall_s is then the loop time rca dem logs (the sessions' loops added, without the steps
-# redone after the last checkpoint), otherwise the script's own end-to-end time.
+# An rca dem run's wall_s is the loop time rca dem logs (the sessions' loops added, without the
+# steps redone after a checkpoint; runs before checkpoints existed have the script's own
+# end-to-end time, a few seconds more); LIGGGHTS runs have the script's end-to-end time.
 #
 # usage: studies/convergence/run.sh
 # env:   LEVELS ("12 9 6 4 3"), DEM_SEEDS ("1 2 3"), LIG_LEVELS ("12 9"), LIG_SEEDS ("1 2"),
@@ -62,54 +63,57 @@ finish() {
     rm -rf "$out"
 }
 
-for s in $LEVELS; do
-    gen="$WORK/gen_s$s"
-    [ -f "$gen/scene.toml" ] || "$RCA" furnace --case base --scale "$s" --diameter-factor "$DFAC" --out "$gen" >/dev/null
-    for k in $DEM_SEEDS; do
-        name="rca_dem_s${s}_k${k}_t$T"
-        if done_before rca_dem "$s" "$k"; then echo "$name: done before"; continue; fi
-        seed=$(python3 "$CASES" seeds "$k" | awk '{print $6}')
-        out="$WORK/$name"
-        resume=()
-        if [ -f "$out/dem_checkpoint.bin" ]; then
-            resume=(--resume)
-            echo "$name: rca dem, scale 1/$s, seed $seed, $T s, resumed from its checkpoint ($(date +%T))"
-        else
-            rm -rf "$out"
-            echo "$name: rca dem, scale 1/$s, seed $seed, $T s ($(date +%T))"
-        fi
-        t0=$(date +%s.%N)
-        "$RCA" dem "$gen" --out "$out" --time "$T" --dump-every 1 --seed "$seed" --threads "$THREADS" --quiet \
-            --checkpoint-every "$CHECKPOINT_S" "${resume[@]}" >> "$WORK/$name.screen" 2>&1
-        t1=$(date +%s.%N)
-        wall=$(echo "$t1 - $t0" | bc)
-        if [ ${#resume[@]} -gt 0 ]; then
+# The runs, in a function called on the last line: bash has then read the whole file before
+# the first run starts, so editing this script while a ladder runs (hours) cannot change what
+# the running one does next.
+main() {
+    for s in $LEVELS; do
+        gen="$WORK/gen_s$s"
+        [ -f "$gen/scene.toml" ] || "$RCA" furnace --case base --scale "$s" --diameter-factor "$DFAC" --out "$gen" >/dev/null
+        for k in $DEM_SEEDS; do
+            name="rca_dem_s${s}_k${k}_t$T"
+            if done_before rca_dem "$s" "$k"; then echo "$name: done before"; continue; fi
+            seed=$(python3 "$CASES" seeds "$k" | awk '{print $6}')
+            out="$WORK/$name"
+            resume=()
+            if [ -f "$out/dem_checkpoint.bin" ]; then
+                resume=(--resume)
+                echo "$name: rca dem, scale 1/$s, seed $seed, $T s, resumed from its checkpoint ($(date +%T))"
+            else
+                rm -rf "$out" "$WORK/$name.screen"
+                echo "$name: rca dem, scale 1/$s, seed $seed, $T s ($(date +%T))"
+            fi
+            "$RCA" dem "$gen" --out "$out" --time "$T" --dump-every 1 --seed "$seed" --threads "$THREADS" --quiet \
+                --checkpoint-every "$CHECKPOINT_S" ${resume[@]+"${resume[@]}"} >> "$WORK/$name.screen" 2>&1
             wall=$(sed -n 's/^Loop time of \([0-9.e+-]*\) .*/\1/p' "$out/log.furnace")
-        fi
-        finish "$name" rca_dem "$s" "$k" "$out" "$gen" "$wall" "$THREADS"
+            finish "$name" rca_dem "$s" "$k" "$out" "$gen" "$wall" "$THREADS"
+        done
     done
-done
 
-for s in $LIG_LEVELS; do
-    gen="$WORK/gen_s$s"
-    [ -f "$gen/scene.toml" ] || "$RCA" furnace --case base --scale "$s" --diameter-factor "$DFAC" --out "$gen" >/dev/null
-    make -s -C "$ROOT/liggghts_inputs/consume" liggghts_consume
-    for k in $LIG_SEEDS; do
-        name="liggghts_s${s}_k${k}_t$T"
-        if done_before liggghts "$s" "$k"; then echo "$name: done before"; continue; fi
-        read -r pf f1 f2 pdd seed _ < <(python3 "$CASES" seeds "$k")
-        out="$WORK/$name"; rm -rf "$out"; mkdir -p "$out"
-        sed "s/particledistribution\/discrete 1000003 /particledistribution\/discrete $pdd /" \
-            "$gen/materials.liggghts" > "$out/materials.liggghts"
-        echo "$name: LIGGGHTS, scale 1/$s, seed set $k, $T s ($(date +%T))"
-        t0=$(date +%s.%N)
-        ( cd "$out" && stdbuf -o0 "$LIG" -in "$DECK" -var GEN "$gen" -var OUT . \
-            -var MAT "$out/materials.liggghts" -var SEED_PF "$pf" -var SEED_F1 "$f1" \
-            -var SEED_F2 "$f2" -var SEED "$seed" -var T_RUN "$T" -var DUMP_DT 1 \
-            -log log.furnace > "$WORK/$name.screen" 2>&1 ) || {
-            echo "LIGGGHTS failed: $WORK/$name.screen" >&2; tail -5 "$WORK/$name.screen" >&2; exit 1; }
-        t1=$(date +%s.%N)
-        cp "$gen/scene.toml" "$out/scene.toml"
-        finish "$name" liggghts "$s" "$k" "$out" "$gen" "$(echo "$t1 - $t0" | bc)" 1
+    for s in $LIG_LEVELS; do
+        gen="$WORK/gen_s$s"
+        [ -f "$gen/scene.toml" ] || "$RCA" furnace --case base --scale "$s" --diameter-factor "$DFAC" --out "$gen" >/dev/null
+        make -s -C "$ROOT/liggghts_inputs/consume" liggghts_consume
+        for k in $LIG_SEEDS; do
+            name="liggghts_s${s}_k${k}_t$T"
+            if done_before liggghts "$s" "$k"; then echo "$name: done before"; continue; fi
+            read -r pf f1 f2 pdd seed _ < <(python3 "$CASES" seeds "$k")
+            out="$WORK/$name"; rm -rf "$out"; mkdir -p "$out"
+            sed "s/particledistribution\/discrete 1000003 /particledistribution\/discrete $pdd /" \
+                "$gen/materials.liggghts" > "$out/materials.liggghts"
+            echo "$name: LIGGGHTS, scale 1/$s, seed set $k, $T s ($(date +%T))"
+            t0=$(date +%s.%N)
+            ( cd "$out" && stdbuf -o0 "$LIG" -in "$DECK" -var GEN "$gen" -var OUT . \
+                -var MAT "$out/materials.liggghts" -var SEED_PF "$pf" -var SEED_F1 "$f1" \
+                -var SEED_F2 "$f2" -var SEED "$seed" -var T_RUN "$T" -var DUMP_DT 1 \
+                -log log.furnace > "$WORK/$name.screen" 2>&1 ) || {
+                echo "LIGGGHTS failed: $WORK/$name.screen" >&2; tail -5 "$WORK/$name.screen" >&2; exit 1; }
+            t1=$(date +%s.%N)
+            cp "$gen/scene.toml" "$out/scene.toml"
+            finish "$name" liggghts "$s" "$k" "$out" "$gen" "$(echo "$t1 - $t0" | bc)" 1
+        done
     done
-done
+}
+
+main "$@"
+exit

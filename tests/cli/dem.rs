@@ -227,7 +227,9 @@ fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
     ));
     assert_eq!(same_run_files(&reference, &cut), Vec::<String>::new());
 
-    // A finished run (its checkpoint at the end, on a dump) continued to a longer time.
+    // A finished run continued to a longer time. 1.75 s is not a dump step (dt 1.6e-4 s, a
+    // dump every 1 563 steps), so its log row exists only because the run ended there: the
+    // checkpoint leaves it out, and the continuation's log is the longer run's.
     let longer = dir.path().join("longer");
     ok(dem(&longer, "1.75", "2", &["--checkpoint-every", "100"]));
     let at_175 = std::fs::read(longer.join("dem_checkpoint.bin")).unwrap();
@@ -291,12 +293,22 @@ fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
         other_gen.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    let case = other_gen.join("case.toml");
-    let text = std::fs::read_to_string(&case).unwrap() + "\n# edited\n";
-    std::fs::write(&case, text).unwrap();
+    // Any file the run reads counts, not only case.toml; and a refused resume leaves the
+    // run's scene.toml alone.
+    let materials = other_gen.join("materials.liggghts");
+    let text = std::fs::read_to_string(&materials).unwrap() + "\n";
+    std::fs::write(&materials, text).unwrap();
+    let scene_before = std::fs::read(longer.join("scene.toml")).unwrap();
     let mut args = dem(&longer, "3", "1", &["--resume"]);
     args[1] = other_gen.to_str().unwrap().to_string();
-    refused(args, &["written for another GEN"]);
+    refused(
+        args,
+        &["written for another GEN", "materials.liggghts differs"],
+    );
+    assert_eq!(
+        std::fs::read(longer.join("scene.toml")).unwrap(),
+        scene_before
+    );
     let ck = longer.join("dem_checkpoint.bin");
     let mut bytes = std::fs::read(&ck).unwrap();
     let mid = bytes.len() / 2;

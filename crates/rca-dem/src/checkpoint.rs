@@ -20,7 +20,7 @@ use crate::sim::{DemConfig, Summary};
 pub const FILE: &str = "dem_checkpoint.bin";
 const MAGIC: &[u8] = b"rca dem checkpoint\n";
 /// Bumped whenever [`Checkpoint`] or what it holds changes shape.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 /// What the schedule and the logs have done so far (the rest of a run is rebuilt from GEN
 /// and the options).
@@ -44,25 +44,27 @@ pub(crate) struct RunState {
 /// A run's state (see the module docs).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub(crate) struct Checkpoint {
-    /// `GEN/case.toml` and `GEN/scene.toml` of the run.
-    pub case_toml: String,
-    pub scene_toml: String,
+    /// What the run read of GEN: (file relative to GEN, bytes, CRC-32), see [`gen_digest`].
+    pub gen_files: Vec<(String, u64, u32)>,
     /// The options that shape the trajectory, as (name, value) (see [`options`]).
     pub options: Vec<(String, String)>,
-    /// The schedule's steps that depend on the run's length (prefill end, consumption
-    /// start): a run cut short inside them had another schedule than its continuation.
+    /// The run's `--time` (s) and the schedule's steps that depend on it (prefill end,
+    /// consumption start): a run cut short inside them had another schedule than its
+    /// continuation.
+    pub time_s: f64,
     pub schedule: (u64, u64),
     pub engine: EngineState,
     pub run: RunState,
 }
 
 /// The options of `cfg` a continuation must share, named as on the command line (the rest
-/// of [`DemConfig`]'s fields by their names); `--time`, `--threads` and the output options
-/// may change.
+/// of [`DemConfig`]'s fields by their names); `--time`, `--threads`, `--checkpoint-every`
+/// and the progress display may change.
 pub(crate) fn options(cfg: &DemConfig) -> Vec<(String, String)> {
     let f = |x: f64| format!("{x:?}");
     [
         ("--seed", cfg.seed.to_string()),
+        ("--no-dumps", cfg.no_dumps.to_string()),
         ("--dump-every", f(cfg.dump_every)),
         ("--prefill", f(cfg.prefill)),
         ("--consume-start", f(cfg.consume_start)),
@@ -88,7 +90,50 @@ fn damaged(path: &Path, why: impl std::fmt::Display) -> DemError {
     }
 }
 
-/// Writes `ck` to `dir/FILE` (through a temporary file renamed over it).
+/// The files of `gen_dir` a run reads (`case.toml`, `scene.toml`, `materials.liggghts`,
+/// `meshes/*`), each as (path relative to GEN, bytes, CRC-32): a continuation must read the
+/// same.
+pub(crate) fn gen_digest(gen_dir: &Path) -> Result<Vec<(String, u64, u32)>, DemError> {
+    let mut files: Vec<PathBuf> = ["case.toml", "scene.toml", "materials.liggghts"]
+        .iter()
+        .map(|f| gen_dir.join(f))
+        .collect();
+    let meshes = gen_dir.join("meshes");
+    if meshes.is_dir() {
+        let mut m: Vec<PathBuf> = std::fs::read_dir(&meshes)
+            .map_err(DemError::io(&meshes))?
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.is_file())
+            .collect();
+        m.sort();
+        files.extend(m);
+    }
+    files
+        .iter()
+        .filter(|p| p.is_file())
+        .map(|p| {
+            let bytes = std::fs::read(p).map_err(DemError::io(p))?;
+            let name = p
+                .strip_prefix(gen_dir)
+                .unwrap_or(p)
+                .to_string_lossy()
+                .into_owned();
+            Ok((name, bytes.len() as u64, crc32fast::hash(&bytes)))
+        })
+        .collect()
+}
+
+/// The first file of GEN that differs between the checkpoint's digest `was` and `now`.
+pub(crate) fn gen_change(was: &[(String, u64, u32)], now: &[(String, u64, u32)]) -> Option<String> {
+    now.iter()
+        .find(|f| !was.contains(f))
+        .or_else(|| was.iter().find(|f| !now.contains(f)))
+        .map(|f| f.0.clone())
+}
+
+/// Writes `ck` to `dir/FILE` (through a temporary file renamed over it, then the directory
+/// synced, so the rename is on disk; a failed write leaves no temporary file).
 pub(crate) fn save(dir: &Path, ck: &Checkpoint) -> Result<PathBuf, DemError> {
     let path = dir.join(FILE);
     let tmp = dir.join(format!("{FILE}.tmp"));
@@ -100,9 +145,16 @@ pub(crate) fn save(dir: &Path, ck: &Checkpoint) -> Result<PathBuf, DemError> {
         f.write_all(&body)?;
         f.write_all(&crc32fast::hash(&body).to_le_bytes())?;
         f.sync_all()?;
-        std::fs::rename(&tmp, &path)
+        std::fs::rename(&tmp, &path)?;
+        std::fs::File::open(dir)?.sync_all()
     };
-    write().map_err(DemError::io(&path))?;
+    write().map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        DemError::Io {
+            path: path.clone(),
+            source: e,
+        }
+    })?;
     Ok(path)
 }
 

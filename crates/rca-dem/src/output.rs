@@ -169,7 +169,7 @@ pub fn write_frame(dir: &Path, e: &Engine, lo: V3, hi: V3) -> Result<(), DemErro
     write_file(&dir.join(format!("walls_{step}.local")), &s)
 }
 
-/// Removes the frames (`atoms_N.liggghts`, `pairs_N.local`, `walls_N.local`) of steps after
+/// Removes the frames (`atoms_N.liggghts`, `pairs_N.local`, `walls_N.local`, gzipped or not) of steps after
 /// `step` in `dir`: a run resumed from a checkpoint at `step` writes its own, and must not
 /// leave those of a longer run that was there.
 pub fn remove_frames_after(dir: &Path, step: u64) -> Result<(), DemError> {
@@ -179,6 +179,8 @@ pub fn remove_frames_after(dir: &Path, step: u64) -> Result<(), DemError> {
         let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
             continue;
         };
+        // A frame gzipped since (rca process reads `X.gz` for `X`) is one too.
+        let name = name.strip_suffix(".gz").unwrap_or(name);
         let frame = [
             ("atoms_", ".liggghts"),
             ("pairs_", ".local"),

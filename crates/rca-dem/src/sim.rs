@@ -661,30 +661,56 @@ fn drop_last_line(text: &mut String) {
     text.truncate(cut);
 }
 
-/// `GEN/case.toml` and the scene's text: a checkpoint belongs to the GEN they come from.
-struct GenTexts {
-    case_toml: String,
-    scene_toml: String,
-}
-
-impl GenTexts {
-    fn read(cfg: &DemConfig, fur: &Furnace) -> Result<GenTexts, DemError> {
-        let read = |p: PathBuf| std::fs::read_to_string(&p).map_err(DemError::io(&p));
-        Ok(GenTexts {
-            case_toml: read(cfg.gen_dir.join("case.toml"))?,
-            scene_toml: read(fur.scene_path.clone())?,
-        })
+/// What of a checkpoint's run state is out of shape for this run (`ports`: feed ports,
+/// `nmat`: materials, `n_batches`: prefill batches; `max_id`: the largest particle id).
+fn check_run_state(
+    r: &RunState,
+    ports: usize,
+    nmat: usize,
+    n_batches: u64,
+    max_id: Option<u32>,
+) -> Result<(), String> {
+    let s = &r.sum;
+    if s.fed.len() != ports {
+        return Err(format!(
+            "{} feed ports counted, the case has {ports}",
+            s.fed.len()
+        ));
     }
+    if s.fed_mass.len() != nmat || s.consumed_mass_by_material.len() != nmat {
+        return Err(format!(
+            "fed and consumed masses of {} and {} materials, the case has {nmat}",
+            s.fed_mass.len(),
+            s.consumed_mass_by_material.len()
+        ));
+    }
+    if r.batches_done > n_batches {
+        return Err(format!(
+            "{} prefill batches done of {n_batches}",
+            r.batches_done
+        ));
+    }
+    if max_id.is_some_and(|m| r.next_id <= m) {
+        return Err(format!(
+            "next particle id {} not above the largest, {}",
+            r.next_id,
+            max_id.unwrap_or(0)
+        ));
+    }
+    Ok(())
 }
 
 impl Run<'_> {
-    /// Whether a checkpoint is due after `step`: at the first dump step at least the
-    /// checkpoint interval after the last, and at the end of the run.
+    /// Whether a checkpoint is due after `step`: at the end of the run, and at the dump step
+    /// that is the checkpoint interval's number of dumps after the last checkpoint (counted
+    /// in dumps, so that rounded dump steps do not push it one dump later).
     fn checkpoint_due(&self, step: u64) -> bool {
         let s = self.sched;
         s.checkpoint_every.is_some_and(|every| {
+            let dumps = ((every as f64 / s.dump_every as f64).round() as u64).max(1);
             step == s.n_run
-                || (step.is_multiple_of(s.dump_every) && step - self.last_checkpoint >= every)
+                || (step.is_multiple_of(s.dump_every)
+                    && (step - self.last_checkpoint) / s.dump_every >= dumps)
         })
     }
 
@@ -702,16 +728,20 @@ impl Run<'_> {
     /// session's loop time so far, s), and the logs as they are. The logs in the checkpoint
     /// leave out rows that only the end of this run writes, so that a continuation to a
     /// longer time has the log of a run that was that long from the start.
-    fn save_checkpoint(&mut self, texts: &GenTexts, wall: f64) -> Result<(), DemError> {
+    fn save_checkpoint(
+        &mut self,
+        gen_files: &[(String, u64, u32)],
+        wall: f64,
+    ) -> Result<(), DemError> {
         let (mut thermo, mut csv) = (self.log.thermo.clone(), self.log.csv.clone());
         if self.end_only_rows(self.e.step) {
             drop_last_line(&mut thermo);
             drop_last_line(&mut csv);
         }
         let ck = Checkpoint {
-            case_toml: texts.case_toml.clone(),
-            scene_toml: texts.scene_toml.clone(),
+            gen_files: gen_files.to_vec(),
             options: checkpoint::options(self.cfg),
+            time_s: self.cfg.time,
             schedule: (self.sched.n_prefill, self.sched.n_start),
             engine: self.e.snapshot(),
             run: RunState {
@@ -732,7 +762,7 @@ impl Run<'_> {
 
     /// Goes on from the checkpoint in the output directory, after checking that it is one
     /// of this GEN and these options, and not beyond the end of this run.
-    fn resume(&mut self, texts: &GenTexts) -> Result<(), DemError> {
+    fn resume(&mut self, gen_files: &[(String, u64, u32)]) -> Result<(), DemError> {
         let out = &self.cfg.out;
         let ck = checkpoint::load(out)?;
         let refuse = |why: String| DemError::Checkpoint {
@@ -740,16 +770,16 @@ impl Run<'_> {
             why,
         };
         let dt = self.fur.dt;
-        if ck.case_toml != texts.case_toml || ck.scene_toml != texts.scene_toml {
+        if let Some(file) = checkpoint::gen_change(&ck.gen_files, gen_files) {
             return Err(refuse(format!(
-                "written for another GEN ({} or scene.toml differs); resume with the GEN the run started from",
-                self.cfg.gen_dir.join("case.toml").display()
+                "written for another GEN ({} differs); resume with the GEN the run started from",
+                self.cfg.gen_dir.join(file).display()
             )));
         }
         let changes = checkpoint::option_changes(&ck.options, &checkpoint::options(self.cfg));
         if !changes.is_empty() {
             return Err(refuse(format!(
-                "written with other options ({}); only --time and --threads may change",
+                "written with other options ({}); only --time, --threads and --checkpoint-every may change",
                 changes.join(", ")
             )));
         }
@@ -763,10 +793,21 @@ impl Run<'_> {
         }
         if ck.schedule != (self.sched.n_prefill, self.sched.n_start) {
             return Err(refuse(format!(
-                "its run ended at {} s, inside the prefill or before the consumption start, so its schedule was not this run's; it can only be resumed to its own end",
-                fmt_g(at as f64 * dt, 6)
+                "its run had --time {} s, which ends inside the prefill ({} s), so its schedule was not this run's; it can only be resumed with --time {}",
+                fmt_g(ck.time_s, 6),
+                fmt_g(self.cfg.prefill, 6),
+                fmt_g(ck.time_s, 6)
             )));
         }
+        let max_id = ck.engine.max_id();
+        check_run_state(
+            &ck.run,
+            self.ports.len(),
+            self.fur.case.materials.len(),
+            self.n_batches,
+            max_id,
+        )
+        .map_err(|e| refuse(format!("inconsistent state: {e}")))?;
         self.e
             .restore(ck.engine)
             .map_err(|e| refuse(format!("inconsistent state: {e}")))?;
@@ -796,13 +837,11 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
     let fur: Furnace = load(&cfg.gen_dir, cfg.rolling_friction)?;
     let sched = Schedule::new(cfg, fur.dt)?;
     std::fs::create_dir_all(&cfg.out).map_err(DemError::io(&cfg.out))?;
-    let scene_copy = cfg.out.join("scene.toml");
-    std::fs::copy(&fur.scene_path, &scene_copy).map_err(DemError::io(&scene_copy))?;
-    let texts = GenTexts::read(cfg, &fur)?;
+    let gen_files = checkpoint::gen_digest(&cfg.gen_dir)?;
 
     let mut run = Run::new(cfg, &fur, sched);
     if cfg.resume {
-        run.resume(&texts)?;
+        run.resume(&gen_files)?;
     } else {
         // A checkpoint of an earlier run in this directory must not be resumed into this one.
         let stale = cfg.out.join(checkpoint::FILE);
@@ -811,11 +850,14 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
         }
         run.start()?;
     }
+    // Only now: a refused resume must not replace the scene beside the run's dumps.
+    let scene_copy = cfg.out.join("scene.toml");
+    std::fs::copy(&fur.scene_path, &scene_copy).map_err(DemError::io(&scene_copy))?;
     let t0 = Instant::now();
     while run.e.step < sched.n_run {
         let step = run.step()?;
         if run.checkpoint_due(step) {
-            run.save_checkpoint(&texts, t0.elapsed().as_secs_f64())?;
+            run.save_checkpoint(&gen_files, t0.elapsed().as_secs_f64())?;
         }
         if step.is_multiple_of(500) || step == sched.n_run {
             progress(step, sched.n_run, run.e.p.len());
@@ -823,4 +865,45 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
     }
     let wall = t0.elapsed().as_secs_f64();
     run.finish(wall)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A checkpoint's counts that do not fit the case are refused before they are indexed.
+    #[test]
+    fn run_states_that_do_not_fit_the_case_are_refused() {
+        let good = RunState {
+            batches_done: 3,
+            next_id: 11,
+            sum: Summary {
+                fed: vec![0, 0],
+                fed_mass: vec![0.0; 2],
+                consumed_mass_by_material: vec![0.0; 2],
+                ..Summary::default()
+            },
+            thermo: String::new(),
+            csv: String::new(),
+            particle_steps: 0,
+            wall_s: 0.0,
+        };
+        assert_eq!(check_run_state(&good, 2, 2, 8, Some(10)), Ok(()));
+        let bad = |f: &dyn Fn(&mut RunState), want: &str| {
+            let mut r = good.clone();
+            f(&mut r);
+            let e = check_run_state(&r, 2, 2, 8, Some(10)).expect_err(want);
+            assert!(e.contains(want), "{e:?} should say {want:?}");
+        };
+        bad(
+            &|r| r.sum.fed.truncate(1),
+            "1 feed ports counted, the case has 2",
+        );
+        bad(&|r| r.sum.fed_mass.push(1.0), "masses of 3 and 2 materials");
+        bad(&|r| r.batches_done = 9, "9 prefill batches done of 8");
+        bad(
+            &|r| r.next_id = 10,
+            "next particle id 10 not above the largest, 10",
+        );
+    }
 }

@@ -47,15 +47,9 @@ fn expand(base: &Path, pattern: &str, key: &str) -> Result<Vec<PathBuf>, Process
     };
     let mut out = matches(&pat)?;
     if !pattern.ends_with(".gz") {
-        let plain: std::collections::HashSet<PathBuf> = out.iter().cloned().collect();
-        for gz in matches(&format!("{pat}.gz"))? {
-            if !plain.contains(&gz.with_extension("")) && !plain.contains(&gz) {
-                out.push(gz);
-            }
-        }
+        out.extend(matches(&format!("{pat}.gz"))?);
     }
-    out.sort();
-    out.dedup();
+    drop_gz_twins(&mut out);
     if out.is_empty() {
         return Err(ProcessError::Input(format!(
             "{key} = {pattern:?} matches no file ({text})"
@@ -64,13 +58,26 @@ fn expand(base: &Path, pattern: &str, key: &str) -> Result<Vec<PathBuf>, Process
     Ok(out)
 }
 
+/// Sorts and dedups `files`, and drops every `X.gz` whose `X` is there too (the same frames).
+fn drop_gz_twins(files: &mut Vec<PathBuf>) {
+    files.sort();
+    files.dedup();
+    let plain: std::collections::HashSet<PathBuf> = files
+        .iter()
+        .filter(|p| p.extension().is_none_or(|e| e != "gz"))
+        .cloned()
+        .collect();
+    files.retain(|p| {
+        p.extension().is_none_or(|e| e != "gz") || !plain.contains(&p.with_extension(""))
+    });
+}
+
 fn expand_all(base: &Path, patterns: &[String], key: &str) -> Result<Vec<PathBuf>, ProcessError> {
     let mut out = Vec::new();
     for p in patterns {
         out.extend(expand(base, p, key)?);
     }
-    out.sort();
-    out.dedup();
+    drop_gz_twins(&mut out);
     Ok(out)
 }
 
@@ -221,4 +228,34 @@ pub fn resolve_inputs(dumps: &str, scene: &Scene) -> Result<Inputs, ProcessError
         pairs,
         walls,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `X.gz` is dropped where `X` is there, whatever pattern found both; kept alone.
+    #[test]
+    fn gz_twins_are_read_once() {
+        let mut v: Vec<PathBuf> = [
+            "d/atoms_2.liggghts.gz",
+            "d/atoms_1.liggghts",
+            "d/atoms_1.liggghts.gz",
+            "d/atoms_1.liggghts",
+            "d/pairs.local.gz",
+        ]
+        .iter()
+        .map(PathBuf::from)
+        .collect();
+        drop_gz_twins(&mut v);
+        let want: Vec<PathBuf> = [
+            "d/atoms_1.liggghts",
+            "d/atoms_2.liggghts.gz",
+            "d/pairs.local.gz",
+        ]
+        .iter()
+        .map(PathBuf::from)
+        .collect();
+        assert_eq!(v, want);
+    }
 }

@@ -254,14 +254,20 @@ impl LocalStream {
     }
 
     fn missing(&self, atoms: &RawFrame) -> ProcessError {
-        let files: Vec<String> = self.files.iter().map(|f| f.display().to_string()).collect();
+        let name = |f: &PathBuf| f.display().to_string();
+        // A run of thousands of per-frame files is named by its first and last.
+        let files = match self.files.as_slice() {
+            [] => String::new(),
+            [a] => name(a),
+            [a, b] => format!("{}, {}", name(a), name(b)),
+            [a, .., z] => format!("{} files, {} … {}", self.files.len(), name(a), name(z)),
+        };
         ProcessError::Frame {
             path: atoms.path.to_path_buf(),
             timestep: atoms.timestep,
             msg: format!(
-                "the {} dump has no frame for this timestep (read {})",
-                self.what,
-                files.join(", ")
+                "the {} dump has no frame for this timestep (read {files})",
+                self.what
             ),
         }
     }
@@ -656,7 +662,7 @@ impl Reading {
 
 /// Frames read for one round of processing.
 struct Batch {
-    /// Each frame's inputs, and whether it is the last of its file.
+    /// Each frame's inputs, and whether it is the last of the series.
     frames: Vec<(FrameInput, bool)>,
     /// Frames (index into `frames`) a contact dump has no frame for: their error, written
     /// as their row instead of a result.
@@ -709,77 +715,62 @@ impl Reading {
                 }
             };
             let got = take(&mut self.pairs).and_then(|p| Ok((p, take(&mut self.walls)?)));
-            match got {
+            let (p, w) = match got {
                 Err(e) => {
                     out.pending = Some(e);
                     break;
                 }
-                Ok((Ok(p), Ok(w))) => {
-                    // The last frame of a file still being written can have all its rows but
-                    // its last line cut short (a number with digits missing): a frame counts
-                    // only when its file has the newline that ends it.
-                    if is_last
-                        && (raw.is_cut_short()
-                            || p.as_ref().is_some_and(RawFrame::is_cut_short)
-                            || w.as_ref().is_some_and(RawFrame::is_cut_short))
-                    {
-                        out.skipped.push(format!(
-                            "{}: timestep {}: the dump ends without a newline; skipping this last frame (still being written?)",
-                            raw.path.display(),
-                            raw.timestep
-                        ));
-                        break;
-                    }
-                    self.frame_index += 1;
-                    // With a partition, this process handles every `ranks`-th frame only
-                    // (the others were read to keep the dumps in step, never parsed).
-                    let mine = opts
-                        .partition
-                        .is_none_or(|(rank, ranks)| (self.frame_index - 1) % ranks == rank)
-                        && opts.after.is_none_or(|after| raw.timestep > after);
-                    let input = FrameInput {
-                        atoms: raw,
-                        pairs: p,
-                        walls: w,
-                    };
-                    if mine {
-                        out.frames.push((input, is_last));
-                    } else {
-                        // Another rank's frame (or one done before): its buffers serve the
-                        // next files.
-                        self.recycle(input);
-                    }
+                Ok(pw) => pw,
+            };
+            // The contact frames found, and the error of the one missing, if any.
+            let (p, w, missing) = match (p, w) {
+                (Ok(p), Ok(w)) => (p, w, None),
+                (Err(m), w) => (None, w.ok().flatten(), Some(m)),
+                (Ok(p), Err(m)) => (p, None, Some(m)),
+            };
+            if is_last {
+                // The last frame of a file still being written can lack a contact frame, or
+                // have all its rows but its last line cut short (a number with digits
+                // missing): a frame counts only when its file has the newline that ends it.
+                if let Some(m) = missing {
+                    out.skipped.push(format!(
+                        "{m}; skipping this last frame (still being written?)"
+                    ));
+                    break;
                 }
-                Ok((p, w)) => {
-                    let missing = match (p, w) {
-                        (Err(m), w) => (m, None, w.ok().flatten()),
-                        (Ok(p), Err(m)) => (m, p, None),
-                        (Ok(_), Ok(_)) => unreachable!("both found is the arm above"),
-                    };
-                    let (missing, p, w) = missing;
-                    if is_last {
-                        out.skipped.push(format!(
-                            "{missing}; skipping this last frame (still being written?)"
-                        ));
-                        break;
-                    }
-                    self.frame_index += 1;
-                    let input = FrameInput {
-                        atoms: raw,
-                        pairs: p,
-                        walls: w,
-                    };
-                    let mine = opts
-                        .partition
-                        .is_none_or(|(rank, ranks)| (self.frame_index - 1) % ranks == rank)
-                        && opts.after.is_none_or(|after| input.atoms.timestep > after);
-                    if mine {
-                        out.missing.push((out.frames.len(), missing));
-                        out.frames.push((input, false));
-                    } else {
-                        self.recycle(input);
-                    }
+                if raw.is_cut_short()
+                    || p.as_ref().is_some_and(RawFrame::is_cut_short)
+                    || w.as_ref().is_some_and(RawFrame::is_cut_short)
+                {
+                    out.skipped.push(format!(
+                        "{}: timestep {}: the dump ends without a newline; skipping this last frame (still being written?)",
+                        raw.path.display(),
+                        raw.timestep
+                    ));
+                    break;
                 }
+            }
+            self.frame_index += 1;
+            // With a partition, this process handles every `ranks`-th frame only (the
+            // others were read to keep the dumps in step, never parsed).
+            let mine = opts
+                .partition
+                .is_none_or(|(rank, ranks)| (self.frame_index - 1) % ranks == rank)
+                && opts.after.is_none_or(|after| raw.timestep > after);
+            let input = FrameInput {
+                atoms: raw,
+                pairs: p,
+                walls: w,
+            };
+            if mine {
+                if let Some(m) = missing {
+                    out.missing.push((out.frames.len(), m));
+                }
+                out.frames.push((input, is_last));
+            } else {
+                // Another rank's frame (or one done before): its buffers serve the next
+                // files.
+                self.recycle(input);
             }
         }
         out.left_out = self.atoms.take_notes();

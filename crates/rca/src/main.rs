@@ -196,19 +196,22 @@ fn main() -> ExitCode {
             say!("error: {e}");
             // A cause already quoted by the message above it (`PATH: the I/O error`) is not
             // said twice.
-            let mut shown = e.to_string();
+            let mut shown = vec![e.to_string()];
             for cause in e.chain().skip(1) {
                 let c = cause.to_string();
-                if !shown.contains(&c) {
+                if !shown.iter().any(|s| s.contains(&c)) {
                     say!("  caused by: {c}");
-                    shown.push_str(&c);
+                    shown.push(c);
                 }
             }
             let is_dir = e.chain().any(|c| {
                 c.downcast_ref::<std::io::Error>()
                     .is_some_and(|io| io.kind() == std::io::ErrorKind::IsADirectory)
             });
-            if is_dir {
+            // Only for the commands that read files the user names (not `rca dem`'s outputs).
+            let reads_named_files =
+                !matches!(std::env::args().nth(1).as_deref(), Some("dem" | "furnace"));
+            if is_dir && reads_named_files {
                 say!(
                     "  (a directory where a file is wanted: `rca process`, `rca sweep` and `rca check` take a directory of dumps; `rca inspect` takes dump files, `rca summary` and `rca plot` a CSV, --scene a scene.toml)"
                 );

@@ -37,6 +37,11 @@ impl EngineState {
     pub(crate) fn step(&self) -> u64 {
         self.step
     }
+
+    /// The largest particle id (`None`: no particle).
+    pub(crate) fn max_id(&self) -> Option<u32> {
+        self.p.id.iter().copied().max()
+    }
 }
 
 impl Engine {
@@ -118,6 +123,19 @@ fn check(s: &EngineState, ntypes: usize, nwalls: usize) -> Result<(), String> {
             p.id[i], p.typ[i]
         ));
     }
+    let finite = |v: &[f64; 3]| v.iter().all(|x| x.is_finite());
+    if let Some(i) = (0..n).find(|&i| {
+        !(finite(&p.x[i])
+            && finite(&p.v[i])
+            && finite(&p.omega[i])
+            && finite(&p.f[i])
+            && finite(&p.torque[i]))
+    }) {
+        return Err(format!(
+            "particle {} has a position, velocity, spin, force or torque that is not finite",
+            p.id[i]
+        ));
+    }
     if let Some(i) = (0..n).find(|&i| !(p.radius[i] > 0.0 && p.mass[i] > 0.0)) {
         return Err(format!(
             "particle {} has radius {} m and mass {} kg",
@@ -127,6 +145,15 @@ fn check(s: &EngineState, ntypes: usize, nwalls: usize) -> Result<(), String> {
     let nl = s.x_build.len();
     if nl > n {
         return Err(format!("neighbour lists of {nl} particles for {n}"));
+    }
+    if !s.x_build.iter().all(finite) || !s.shear.iter().chain(&s.force).all(finite) {
+        return Err("neighbour lists with positions or histories that are not finite".into());
+    }
+    if let Some(w) = s.walls.iter().find(|w| !finite(&w.shear)) {
+        return Err(format!(
+            "wall slot of wall {} with a history that is not finite",
+            w.wall
+        ));
     }
     let np = s.pairs.len();
     if s.shear.len() != np || s.touch.len() != np || s.force.len() != np {
@@ -224,6 +251,14 @@ mod tests {
         );
         bad(&|t| t.p.typ[1] = 3, "particle 2 has type 3");
         bad(&|t| t.p.radius[0] = f64::NAN, "particle 1 has radius NaN");
+        bad(
+            &|t| t.p.x[1][2] = f64::INFINITY,
+            "particle 2 has a position",
+        );
+        bad(
+            &|t| t.shear[0][0] = f64::NAN,
+            "histories that are not finite",
+        );
         bad(&|t| t.pairs[0] = (1, 2), "pair (1, 2) of a list of 2");
         bad(&|t| t.pairs[0] = (1, 0), "pair (1, 0)");
         bad(&|t| t.touch.clear(), "0 touch flags");

@@ -322,6 +322,7 @@ fn data_array(e: &BytesStart, place: Place, path: &Path) -> Result<Raw, DumpErro
 fn push(out: &mut Parsed, raw: Raw) {
     if out.pieces.is_empty() {
         out.pieces.push(Vec::new());
+        out.declared_points.push(None);
     }
     if let Some(p) = out.pieces.last_mut() {
         p.push(raw);
@@ -485,7 +486,8 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Points, DumpError> {
     }
     let mut out = Points::default();
     let mut seen_points = false;
-    for piece in &p.pieces {
+    for (k, piece) in p.pieces.iter().enumerate() {
+        let before = out.xyz.len();
         for raw in piece {
             match raw.place {
                 Place::Points => {
@@ -517,23 +519,23 @@ pub(super) fn read(bytes: &[u8], path: &Path) -> Result<Points, DumpError> {
                 _ => {}
             }
         }
+        // What a piece declares is what must have been read: an array lost in the walk
+        // (or a file cut inside its Points) is an error, not a frame with fewer particles.
+        if let Some(Some(n)) = p.declared_points.get(k)
+            && *n != out.xyz.len() - before
+        {
+            return Err(err(
+                path,
+                format!(
+                    "piece {} declares {n} points (NumberOfPoints) and its Points hold {}",
+                    k + 1,
+                    out.xyz.len() - before
+                ),
+            ));
+        }
     }
     if !seen_points && !p.pieces.iter().all(Vec::is_empty) {
         return Err(err(path, "the VTK file has no Points"));
-    }
-    // What the pieces declare is what must have been read: an array lost in the walk (or
-    // a file cut inside its Points) is an error, not a frame with fewer particles.
-    let declared: Option<usize> = p.declared_points.iter().copied().sum();
-    if let Some(n) = declared
-        && n != out.xyz.len()
-    {
-        return Err(err(
-            path,
-            format!(
-                "the pieces declare {n} points (NumberOfPoints) and their Points arrays hold {}",
-                out.xyz.len()
-            ),
-        ));
     }
     Ok(out)
 }

@@ -57,8 +57,13 @@ pub(crate) fn table_axis_unit(
 ) -> AxisUnit {
     let mut u = axis_unit(&table.columns[column], max_abs);
     let model = table.columns.iter().position(|c| c == "resistance_ohm");
+    // Some finite value is needed to tell: an all-open table proves nothing.
     if table.columns[column] == "resistance_full_ohm"
         && let Some(m) = model
+        && table
+            .records
+            .iter()
+            .any(|r| r.values[column].is_some_and(f64::is_finite))
         && table
             .records
             .iter()
@@ -126,9 +131,11 @@ mod tests {
         let head = "timestep,time_s,resistance_ohm,resistance_full_ohm,connected,status\n";
         let lab = format!("{head}1,0.1,0.5,0.5,true,ok\n2,0.2,inf,inf,false,open\n");
         let furnace = format!("{head}1,0.1,0.5,0.04,true,ok\n");
+        let all_open = format!("{head}1,0.1,inf,inf,false,open\n");
         for (text, max, want) in [
             (lab, 2.0, "resistance (Ω)"),
             (furnace, 0.04, "full-furnace resistance (mΩ)"),
+            (all_open, 0.04, "full-furnace resistance (mΩ)"),
         ] {
             let t = crate::table::Table::parse(std::path::Path::new("r.csv"), &text).unwrap();
             let col = t.column("resistance_full_ohm").unwrap();
