@@ -3,11 +3,9 @@
 
 use crate::common::*;
 
-#[test]
-fn dem_output_is_read_by_process_and_is_deterministic() {
-    let dir = tempfile::tempdir().unwrap();
-    let gen_dir = dir.path().join("gen");
-    let g = gen_dir.to_str().unwrap();
+/// `rca furnace` of the tiny case (scale 1/12, diameter factor 1.5, about 1 000 particles)
+/// into `out`.
+fn furnace_gen(out: &str) {
     let r = run(&[
         "furnace",
         "--case",
@@ -17,9 +15,17 @@ fn dem_output_is_read_by_process_and_is_deterministic() {
         "--diameter-factor",
         "1.5",
         "--out",
-        g,
+        out,
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
+}
+
+#[test]
+fn dem_output_is_read_by_process_and_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    let gen_dir = dir.path().join("gen");
+    let g = gen_dir.to_str().unwrap();
+    furnace_gen(g);
     let mut outputs = Vec::new();
     for threads in ["1", "2"] {
         let out = dir.path().join(format!("dem{threads}"));
@@ -162,18 +168,7 @@ fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
     let gen_dir = dir.path().join("gen");
     let g = gen_dir.to_str().unwrap();
-    let r = run(&[
-        "furnace",
-        "--case",
-        "base",
-        "--scale",
-        "12",
-        "--diameter-factor",
-        "1.5",
-        "--out",
-        g,
-    ]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
+    furnace_gen(g);
     let dem = |out: &std::path::Path, time: &str, threads: &str, extra: &[&str]| {
         let mut a = vec![
             "dem",
@@ -281,18 +276,7 @@ fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
     );
     refused(dem(&longer, "3", "1", &[]), &["holds another run's files"]);
     let other_gen = dir.path().join("gen2");
-    let r = run(&[
-        "furnace",
-        "--case",
-        "base",
-        "--scale",
-        "12",
-        "--diameter-factor",
-        "1.5",
-        "--out",
-        other_gen.to_str().unwrap(),
-    ]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
+    furnace_gen(other_gen.to_str().unwrap());
     // Any file the run reads counts, not only case.toml; and a refused resume leaves the
     // run's scene.toml alone.
     let materials = other_gen.join("materials.liggghts");
