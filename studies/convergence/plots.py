@@ -34,6 +34,9 @@ PLANT = (1.86, 1.94)  # mΩ, electrode–bath–electrode, the plant (paper 1)
 N_R_PAPER = 19.0
 LABEL = {"electrode:base": "electrode–bath–electrode", "electrode:symmetry": "electrode–electrode"}
 DT = 1.6e-4  # s, the generator's time step at every scale of the ladder (case.toml)
+# s: the shortest window the what-to-run table proposes, about ten correlation times of the
+# resistance series (tau_int ≈ 1–2 frames of 1 s), so that its own sem can be estimated.
+MIN_WINDOW_S = 20.0
 
 rows = list(csv.DictReader(open(os.path.join(HERE, "results.csv"))))
 for r in rows:
@@ -49,11 +52,9 @@ for _r in csv.DictReader(open(os.path.join(HERE, "steady.csv"))):
     STEADY[(_r["engine"], float(_r["scale"]), _r["seed"], _t)] = _r["steady_ok"] == "True"
 
 
-def level_stats(engine, mode, key="mean_mohm", t=None):
-    """Per n_r (runs of T = t s; None: the longest T of each level): (n_r, mean over seeds,
-    seed-to-seed sd, mean within-run sem, seeds, particles)."""
-    # Per level the longest run length with two or more seeds of this engine (else the
-    # longest): longer runs are the steadier ones.
+def level_lengths(engine):
+    """Per n_r, the run length (s) the tables and figures use: the longest with two or more
+    seeds of this engine (else the longest); longer runs are the steadier ones."""
     seeds = defaultdict(set)
     for r in rows:
         if r["engine"] == engine:
@@ -62,6 +63,20 @@ def level_stats(engine, mode, key="mean_mohm", t=None):
     for (n_r, t_run), ks in seeds.items():
         if len(ks) > 1 or not any(k[0] == n_r and len(v) > 1 for k, v in seeds.items()):
             longest[n_r] = max(longest[n_r], t_run)
+    return longest
+
+
+def level_rows(engine, mode):
+    """The rows of `engine` and `mode` at each level's run length (level_lengths)."""
+    longest = level_lengths(engine)
+    return [r for r in rows if r["engine"] == engine and r["mode"] == mode
+            and float(r["simulated_s"]) == longest[r["n_r"]]]
+
+
+def level_stats(engine, mode, key="mean_mohm", t=None):
+    """Per n_r (runs of T = t s; None: level_lengths): (n_r, mean over seeds, seed-to-seed
+    sd, mean within-run sem, seeds, particles)."""
+    longest = level_lengths(engine)
     by = defaultdict(list)
     for r in rows:
         want = longest[r["n_r"]] if t is None else t
@@ -151,9 +166,10 @@ def what_to_run(fit, cost_rows, sp):
       s1 = sem/mean x sqrt(L) and s_run^2 = seed sd^2 - sem^2 (run-to-run scatter beyond the
       window's sampling) at the finest level with 2+ seeds;
     * a direct run must have bias <= target / 2 and statistical error <= target / 2, with the
-      number of runs k that costs least (each run pays the warm-up);
-    * particles(n_r) and the warm-up (window start) against n_r from the ladder's runs
-      (power law, and proportional to n_r); speed: rca dem's and LIGGGHTS' particle-steps/s
+      number of runs k that costs least (each run pays the warm-up), windows of at least
+      MIN_WINDOW_S;
+    * particles(n_r) from the ladder's runs (power law) and the warm-up (window start)
+      proportional to n_r, from the finest level; speed: rca dem's and LIGGGHTS' particle-steps/s
       per core (benches/dem_speed), log-log extrapolated from the two largest sizes measured
       (rca dem slows with size, LIGGGHTS speeds up; LIGGGHTS is held at its largest value)."""
     out = ["### What to run (electrode–bath–electrode, error against the fit's value at n_r = 19)\n"]
@@ -163,11 +179,12 @@ def what_to_run(fit, cost_rows, sp):
     r19, a = fit["pred"], fit["a"]
     n_rs = [l[0] for l in levels]
     p0, pexp = power_law(n_rs, [l[5] for l in levels])
-    warm_per_nr = float(np.mean([c[2] / c[0] for c in cost_rows]))
     # The finest level with 2+ seeds sets the statistics (they improve with n_r, so this errs
-    # on the side of cost).
+    # on the side of cost) and the warm-up per n_r (the coarser levels' window starts are
+    # mostly the T/2 fallback of runs whose steady state the test did not confirm).
     fine = max((l for l in levels if l[4] > 1), key=lambda l: l[0])
     crow = min(cost_rows, key=lambda c: abs(c[0] - fine[0]))
+    warm_per_nr = crow[2] / crow[0]
     s1 = crow[3] / 100 * math.sqrt(crow[4])
     sem_rel = fine[3] / fine[1]
     s_run = math.sqrt(max(0.0, (fine[2] / fine[1]) ** 2 - sem_rel ** 2))
@@ -192,7 +209,8 @@ def what_to_run(fit, cost_rows, sp):
         parts = p0 * n_r ** pexp
         # The cheapest number of runs: each pays the warm-up, fewer need longer windows.
         k_min = math.floor(s_run ** 2 / half ** 2) + 1
-        k, need_l = min(((j, s1 ** 2 / (j * half ** 2 - s_run ** 2)) for j in range(k_min, k_min + 50)),
+        k, need_l = min(((j, max(MIN_WINDOW_S, s1 ** 2 / (j * half ** 2 - s_run ** 2)))
+                         for j in range(k_min, k_min + 50)),
                         key=lambda c: c[0] * (warm_per_nr * n_r + c[1]))
         sim = warm_per_nr * n_r + need_l
         psteps = k * parts * sim / DT
@@ -301,10 +319,9 @@ def main():
     for engine, colour in zip(engines, ["tab:blue", "tab:orange"]):
         for mode, ls in zip(PAPER, ["-", "--"]):
             by = defaultdict(lambda: [0.0, 0.0])
-            for r in rows:
-                if r["engine"] == engine and r["mode"] == mode:
-                    by[r["n_r"]][0] += r["frames"] - r["connected_frames"]
-                    by[r["n_r"]][1] += r["frames"]
+            for r in level_rows(engine, mode):
+                by[r["n_r"]][0] += r["frames"] - r["connected_frames"]
+                by[r["n_r"]][1] += r["frames"]
             xs = sorted(by)
             if xs:
                 ax.plot(xs, [100 * by[x][0] / by[x][1] for x in xs], "o" + ls, color=colour,
@@ -322,7 +339,7 @@ def main():
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     cost_rows = []
     for n_r in sorted({r["n_r"] for r in rows if r["engine"] == "rca_dem"}):
-        runs = [r for r in rows if r["engine"] == "rca_dem" and r["mode"] == "electrode:base" and r["n_r"] == n_r]
+        runs = [r for r in level_rows("rca_dem", "electrode:base") if r["n_r"] == n_r]
         curves = []
         for r in runs:
             name = f"rca_dem_s{r['scale']:g}_k{r['seed']}_t{r['simulated_s']}"
