@@ -477,6 +477,9 @@ struct BlockInput<'a> {
     integrate: bool,
     /// Do the next step's first half too.
     drift: bool,
+    /// Keep each touching pair's force for the contact dump (steps whose end state is looked
+    /// at; the others' would be overwritten unread, a store per contact and step saved).
+    record: bool,
     /// Squared displacement from the build position (m²) past which the lists are rebuilt.
     trigger: f64,
 }
@@ -662,7 +665,9 @@ fn sweep_rows(
                 sub_assign(&mut f[j - lo], o.force);
                 add_assign(&mut t[j - lo], o.torque_j);
             }
-            *out = o.force;
+            if input.record {
+                *out = o.force;
+            }
         }
     }
 }
@@ -966,6 +971,7 @@ impl Engine {
             update,
             integrate,
             drift,
+            record: !drift,
             trigger: 0.25 * self.skin * self.skin,
         };
         let tasks = l.block_tasks(&mut p.f, &mut p.torque, drift);
