@@ -45,7 +45,7 @@ pub(crate) struct DemArgs {
     #[arg(long)]
     pub no_dumps: bool,
     /// No progress bar.
-    #[arg(long)]
+    #[arg(short, long)]
     pub quiet: bool,
     /// Write into an output directory that already holds another run's dumps (they are
     /// not removed: dumps of different runs would mix).
