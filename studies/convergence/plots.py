@@ -163,8 +163,9 @@ def what_to_run(fit, cost_rows, sp):
     (electrode–bath–electrode, 1/mean conductance), every input measured here:
     * the resolution bias (R(n_r) - R(19)) / R(19) = a (1/n_r - 1/19) / R(19) of the fit;
     * the statistical error of k runs with windows of L s: sqrt((s1^2 / L + s_run^2) / k),
-      s1 = sem/mean x sqrt(L) and s_run^2 = seed sd^2 - sem^2 (run-to-run scatter beyond the
-      window's sampling) at the finest level with 2+ seeds;
+      s1 = sem/mean x sqrt(L) of each run's whole window (root mean square over the runs) and
+      s_run^2 = seed sd^2 - sem^2 (run-to-run scatter beyond the window's sampling) at the
+      finest level with 2+ seeds;
     * a direct run must have bias <= target / 2 and statistical error <= target / 2, with the
       number of runs k that costs least (each run pays the warm-up), windows of at least
       MIN_WINDOW_S;
@@ -185,7 +186,12 @@ def what_to_run(fit, cost_rows, sp):
     fine = max((l for l in levels if l[4] > 1), key=lambda l: l[0])
     crow = min(cost_rows, key=lambda c: abs(c[0] - fine[0]))
     warm_per_nr = crow[2] / crow[0]
-    s1 = crow[3] / 100 * math.sqrt(crow[4])
+    # s1 per run from its own whole window (sem/mean × √L), root-mean-square over the runs:
+    # the curves of the window figure pool runs of different window lengths at their ends.
+    fine_runs = [r for r in level_rows("rca_dem", "electrode:base") if abs(r["n_r"] - fine[0]) < 1e-9
+                 and r["sem_from_conductance_mohm"] and r["mean_from_conductance_mohm"]]
+    s1 = math.sqrt(float(np.mean([(r["sem_from_conductance_mohm"] / r["mean_from_conductance_mohm"]) ** 2
+                                  * (r["window_to_s"] - r["window_from_s"]) for r in fine_runs])))
     sem_rel = fine[3] / fine[1]
     s_run = math.sqrt(max(0.0, (fine[2] / fine[1]) ** 2 - sem_rel ** 2))
     by_size = defaultdict(list)
