@@ -32,7 +32,7 @@ use rca_process::ProcessError;
     name = "rca",
     version,
     about = "Burden resistance of submerged-arc furnaces from DEM dumps",
-    after_help = "Exit codes: 0 success; 1 finished, but some frames failed (their rows say status=error); 2 error (bad input or usage; rows already written are kept); 130 interrupted by Ctrl-C (finished rows kept; continue with -o FILE --resume).\n\nTutorial: docs/tutorial.md"
+    after_help = "Exit codes: 0 success; 1 finished, but some frames failed (their rows say status=error); 2 error (bad input or usage; rows already written are kept); 130 interrupted by Ctrl-C (finished rows kept; continue with -o FILE --resume).\n\nTutorial: docs/tutorial.md in the rca source tree (from the shipped fixtures to the figures, every command with its output)"
 )]
 struct Cli {
     #[command(subcommand)]
