@@ -309,4 +309,12 @@ fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
         dem(&longer, "3", "1", &["--resume"]),
         &["not an rca dem checkpoint"],
     );
+    // A run whose --time ended inside the prefill (0.5 s) had another schedule.
+    let early = dir.path().join("early");
+    ok(dem(&early, "0.3", "1", &["--checkpoint-every", "100"]));
+    refused(
+        dem(&early, "3", "1", &["--resume"]),
+        &["its run had --time 0.3 s, which ends inside the prefill (0.5 s)"],
+    );
+    ok(dem(&early, "0.3", "1", &["--resume"]));
 }

@@ -143,6 +143,11 @@ fn gzip_and_thread_count_give_identical_bytes() {
         reference,
         process(dir.path().to_str().unwrap(), &["--threads", "2"]).stdout
     );
+    // Once, not twice with one copy left out (which gives the same rows, with a warning).
+    let d = dir.path().to_str().unwrap();
+    let loud = run(&["process", d, "--cathode", "electrode", "--anode", "base"]);
+    assert_eq!(loud.code, 0, "{}", loud.stderr);
+    assert!(!loud.stderr.contains("left out"), "{}", loud.stderr);
     std::fs::remove_file(dir.path().join("atoms_50500.liggghts")).unwrap();
     let scene = std::fs::read_to_string(dir.path().join("scene.toml"))
         .unwrap()

@@ -48,11 +48,10 @@ pub(crate) struct Checkpoint {
     pub gen_files: Vec<(String, u64, u32)>,
     /// The options that shape the trajectory, as (name, value) (see [`options`]).
     pub options: Vec<(String, String)>,
-    /// The run's `--time` (s) and the schedule's steps that depend on it (prefill end,
-    /// consumption start): a run cut short inside them had another schedule than its
+    /// The run's `--time`, s: its schedule (prefill end, consumption start) follows from it
+    /// and the options, and a run cut short inside the prefill had another schedule than its
     /// continuation.
     pub time_s: f64,
-    pub schedule: (u64, u64),
     pub engine: EngineState,
     pub run: RunState,
 }

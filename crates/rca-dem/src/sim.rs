@@ -742,7 +742,6 @@ impl Run<'_> {
             gen_files: gen_files.to_vec(),
             options: checkpoint::options(self.cfg),
             time_s: self.cfg.time,
-            schedule: (self.sched.n_prefill, self.sched.n_start),
             engine: self.e.snapshot(),
             run: RunState {
                 batches_done: self.batches_done,
@@ -791,7 +790,14 @@ impl Run<'_> {
                 self.cfg.time
             )));
         }
-        if ck.schedule != (self.sched.n_prefill, self.sched.n_start) {
+        let was = Schedule::new(
+            &DemConfig {
+                time: ck.time_s,
+                ..self.cfg.clone()
+            },
+            dt,
+        )?;
+        if (was.n_prefill, was.n_start) != (self.sched.n_prefill, self.sched.n_start) {
             return Err(refuse(format!(
                 "its run had --time {} s, which ends inside the prefill ({} s), so its schedule was not this run's; it can only be resumed with --time {}",
                 fmt_g(ck.time_s, 6),

@@ -27,8 +27,8 @@ fn has_glob(s: &str) -> bool {
 }
 
 /// The files `pattern` (relative to `base`) matches, and the gzipped ones its `.gz` form
-/// matches (a gzipped dump is read as the plain one; where both `X` and `X.gz` are there,
-/// `X` is taken, so no frame is read twice).
+/// matches (a gzipped dump is read as the plain one; [`expand_all`] drops an `X.gz` whose `X`
+/// is there too, so no frame is read twice).
 fn expand(base: &Path, pattern: &str, key: &str) -> Result<Vec<PathBuf>, ProcessError> {
     let full = base.join(pattern);
     let text = full.to_string_lossy().into_owned();
@@ -49,7 +49,6 @@ fn expand(base: &Path, pattern: &str, key: &str) -> Result<Vec<PathBuf>, Process
     if !pattern.ends_with(".gz") {
         out.extend(matches(&format!("{pat}.gz"))?);
     }
-    drop_gz_twins(&mut out);
     if out.is_empty() {
         return Err(ProcessError::Input(format!(
             "{key} = {pattern:?} matches no file ({text})"

@@ -173,6 +173,9 @@ fn furnace(args: FurnaceArgs) -> Result<()> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Only the commands that read files the user names get the directory hint (not `rca
+    // dem`'s or `rca furnace`'s outputs).
+    let reads_named_files = !matches!(cli.command, Command::Dem(_) | Command::Furnace(_));
     let result = match cli.command {
         Command::Process(a) => process_cmd::process(a),
         Command::Sweep(a) => process_cmd::sweep(a),
@@ -208,9 +211,6 @@ fn main() -> ExitCode {
                 c.downcast_ref::<std::io::Error>()
                     .is_some_and(|io| io.kind() == std::io::ErrorKind::IsADirectory)
             });
-            // Only for the commands that read files the user names (not `rca dem`'s outputs).
-            let reads_named_files =
-                !matches!(std::env::args().nth(1).as_deref(), Some("dem" | "furnace"));
             if is_dir && reads_named_files {
                 say!(
                     "  (a directory where a file is wanted: `rca process`, `rca sweep` and `rca check` take a directory of dumps; `rca inspect` takes dump files, `rca summary` and `rca plot` a CSV, --scene a scene.toml)"
