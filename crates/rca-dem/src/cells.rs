@@ -16,8 +16,15 @@ const CHUNK: usize = 512;
 
 /// The cell grid over a set of particles: cells at least `2 r_max + skin` wide, widened if
 /// needed so that there are at most ~8 cells per particle (a few far-flung particles must not
-/// make it huge). Cells are numbered x fastest, z slowest.
+/// make it huge). Cells are numbered along the particles' shortest extent fastest and their
+/// longest slowest, so that a contiguous range of the cell order (a thread's block) is a slab
+/// across the longest extent: the smallest cut, hence the fewest pairs between blocks (a
+/// furnace bed is wide and shallow: about 1.0 × 0.85 × 0.4 m at scale 1/6, where slabs in z
+/// cut 2.5 times the area of slabs in x). Grid coordinates (`lo`, `d`, [`Grid::cell3`]) are
+/// in that order: index 0 the fastest axis.
 struct Grid {
+    /// The space axis of each grid coordinate (fastest first).
+    axes: [usize; 3],
     lo: V3,
     cs: f64,
     d: [usize; 3],
@@ -36,6 +43,10 @@ impl Grid {
                 hi[k] = hi[k].max(p[k]);
             }
         }
+        // Axes by extent, shortest first (ties in axis order): a stable sort of three.
+        let mut axes = [0, 1, 2];
+        axes.sort_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])));
+        let (lo, hi) = (axes.map(|k| lo[k]), axes.map(|k| hi[k]));
         let dims = |cs: f64| -> [usize; 3] {
             [0, 1, 2].map(|k| (((hi[k] - lo[k]) / cs).floor() as usize) + 1)
         };
@@ -44,11 +55,14 @@ impl Grid {
             cs *= 1.5;
             d = dims(cs);
         }
-        Grid { lo, cs, d }
+        Grid { axes, lo, cs, d }
     }
 
+    /// The grid coordinates of position `p` (m), fastest axis first.
     fn cell3(&self, p: &V3) -> [usize; 3] {
-        [0, 1, 2].map(|k| (((p[k] - self.lo[k]) / self.cs).floor() as usize).min(self.d[k] - 1))
+        [0, 1, 2].map(|k| {
+            (((p[self.axes[k]] - self.lo[k]) / self.cs).floor() as usize).min(self.d[k] - 1)
+        })
     }
 
     fn lin(&self, c: [usize; 3]) -> usize {
@@ -85,9 +99,9 @@ impl Grid {
     }
 }
 
-/// The particles in cell order (z slowest, then y, then x; the given order within a cell):
-/// neighbours in space are then mostly neighbours in memory, and a contiguous range of the
-/// order is a slab in z.
+/// The particles in cell order (see [`Grid`]: the longest extent slowest; the given order
+/// within a cell): neighbours in space are then mostly neighbours in memory, and a contiguous
+/// range of the order is a slab across the longest extent.
 pub struct CellOrder {
     /// `order[k]` is the index of the k-th particle in cell order.
     pub order: Vec<u32>,
@@ -101,6 +115,7 @@ pub fn cell_order(x: &[V3], radius: &[f64], skin: f64) -> CellOrder {
         return CellOrder {
             order: Vec::new(),
             grid: Grid {
+                axes: [0, 1, 2],
                 lo: [0.0; 3],
                 cs: 1.0,
                 d: [1; 3],
@@ -133,6 +148,7 @@ impl CellOrder {
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let ci = grid.cell3(&x[i]);
                     let xi = x[i];
+                    // The cells of i's run along the fastest grid axis.
                     let x_lo = ci[0].saturating_sub(1);
                     let x_hi = (ci[0] + 1).min(d[0] - 1);
                     let mut scan = |a: usize, b: usize| {
@@ -200,7 +216,8 @@ pub fn build_pairs(x: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
                 let z = ci[2].saturating_sub(1)..=(ci[2] + 1).min(d[2] - 1);
                 for cz in z {
                     for cy in ci[1].saturating_sub(1)..=(ci[1] + 1).min(d[1] - 1) {
-                        // The three cells along x are adjacent in the cell order: one run.
+                        // The three cells along the fastest grid axis are adjacent in the cell
+                        // order: one run.
                         let row = (cz * d[1] + cy) * d[0];
                         let a = start[row + ci[0].saturating_sub(1)] as usize;
                         let b = start[row + (ci[0] + 1).min(d[0] - 1) + 1] as usize;
@@ -233,11 +250,24 @@ mod tests {
 
     #[test]
     fn cell_list_equals_brute_force() {
-        for (n, spread) in [(500usize, 0.2), (2000, 0.5), (50, 3.0)] {
+        // Cubes, and boxes longest in each of the axes (the grid numbers its cells along the
+        // shortest extent fastest: every order of the axes is searched).
+        let cases = [
+            (500usize, 0.2, [1.0, 1.0, 1.0]),
+            (2000, 0.5, [1.0, 1.0, 1.0]),
+            (50, 3.0, [1.0, 1.0, 1.0]),
+            (1500, 0.5, [2.5, 1.0, 0.4]),
+            (1500, 0.5, [0.4, 2.5, 1.0]),
+            (1500, 0.5, [1.0, 0.4, 2.5]),
+        ];
+        for (n, spread, stretch) in cases {
             let mut x = Vec::new();
             let mut r = Vec::new();
             for k in 0..n as u64 {
-                x.push([0, 1, 2].map(|c| spread * uniform(1, Stream::Feed, k, c)));
+                x.push(
+                    [0usize, 1, 2]
+                        .map(|c| stretch[c] * spread * uniform(1, Stream::Feed, k, c as u64)),
+                );
                 r.push(0.005 + 0.01 * uniform(1, Stream::Prefill, k, 0));
             }
             // One particle far away stresses the grid-size guard.
@@ -254,7 +284,7 @@ mod tests {
                 }
             }
             assert!(n < 100 || !want.is_empty());
-            assert_eq!(got, want, "n = {n}");
+            assert_eq!(got, want, "n = {n}, stretch {stretch:?}");
             // The cell-order search on the permuted particles finds the same pairs.
             let co = cell_order(&x, &r, skin);
             let xs: Vec<V3> = co.order.iter().map(|&k| x[k as usize]).collect();
@@ -269,7 +299,18 @@ mod tests {
                 })
                 .collect();
             back.sort_unstable();
-            assert_eq!(back, want, "cell order, n = {n}");
+            assert_eq!(back, want, "cell order, n = {n}, stretch {stretch:?}");
+            // The longest extent is numbered slowest (blocks are slabs across it), the
+            // shortest fastest.
+            if stretch != [1.0; 3] {
+                let g = Grid::new(&x[8..], &r[8..], skin);
+                let by_extent = |k: usize| stretch[g.axes[k]];
+                assert!(
+                    by_extent(0) < by_extent(1) && by_extent(1) < by_extent(2),
+                    "{:?}",
+                    g.axes
+                );
+            }
         }
     }
 }
