@@ -1,15 +1,16 @@
 //! The DEM core: particles, the Verlet neighbour list with per-contact tangential history,
 //! walls with per-(particle, wall) history, gravity and the integrator.
 //!
-//! Memory order: at every neighbour build the particles are re-sorted into cell order (z
-//! slowest), so that neighbours in space are neighbours in memory; ids stay with their
-//! particles, and everything written out is in id order.
+//! Memory order: at every neighbour build the particles are re-sorted into cell order (the
+//! particles' longest extent slowest, see `cells`), so that neighbours in space are
+//! neighbours in memory; ids stay with their particles, and everything written out is in id
+//! order.
 //!
 //! Determinism: every particle sums its pair forces in pair order — the pairs are sorted by
 //! (i, j), so that is the order of the partner's index — then its walls in wall order and
 //! gravity last; a pair's force is always computed from its i's side (the other side's is
 //! bit for bit its negation). The particles are split into one block (a contiguous range,
-//! a slab in z) per thread; a block sweeps, in pair order, first the pairs that reach it from
+//! a slab across the bed's longest extent) per thread; a block sweeps, in pair order, first the pairs that reach it from
 //! earlier blocks (adding only to its own particle), then its own rows (adding to both
 //! particles when both are its own). A pair across two blocks is so computed twice, from the
 //! same inputs (the history of the receiving side is a copy taken before the sweep), and the
