@@ -162,7 +162,8 @@ fn same_run_files(a: &std::path::Path, b: &std::path::Path) -> Vec<String> {
 
 /// A run killed after a checkpoint and resumed (on another thread count) writes the bytes
 /// of a run never stopped; a finished run continued to a longer --time too; a checkpoint of
-/// other options, another GEN, a later time or a damaged file is refused with the reason.
+/// other options, another GEN, another build, a later time or a damaged file is refused with
+/// the reason.
 #[test]
 fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
@@ -295,6 +296,28 @@ fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
     );
     let ck = longer.join("dem_checkpoint.bin");
     let mut bytes = std::fs::read(&ck).unwrap();
+    // Another build: the source digest in the checkpoint's build id changed (one hex digit),
+    // the checksum made right, so only the build differs.
+    let good = bytes.clone();
+    let at = bytes
+        .windows(9)
+        .position(|w| w == b"(sources ")
+        .expect("a build id in the checkpoint")
+        + 9;
+    bytes[at] = if bytes[at] == b'0' { b'1' } else { b'0' };
+    let (head, n) = (b"rca dem checkpoint\n".len() + 4, bytes.len());
+    let crc = crc32fast::hash(&bytes[head..n - 4]).to_le_bytes();
+    bytes[n - 4..].copy_from_slice(&crc);
+    std::fs::write(&ck, &bytes).unwrap();
+    refused(
+        dem(&longer, "3", "1", &["--resume"]),
+        &[
+            "dem_checkpoint.bin",
+            "written by rca-dem",
+            "resume with the build that wrote it",
+        ],
+    );
+    let mut bytes = good;
     let mid = bytes.len() / 2;
     bytes[mid] ^= 0x10;
     std::fs::write(&ck, &bytes).unwrap();

@@ -20,7 +20,19 @@ use crate::sim::{DemConfig, Summary};
 pub const FILE: &str = "dem_checkpoint.bin";
 const MAGIC: &[u8] = b"rca dem checkpoint\n";
 /// Bumped whenever [`Checkpoint`] or what it holds changes shape.
-const FORMAT: u32 = 2;
+const FORMAT: u32 = 3;
+
+/// The build that writes and reads checkpoints: the crate version and a digest of the
+/// sources that shape a trajectory (see `build.rs`). Another build may sum forces in another
+/// order (a new cell order did, in f3b4ffe), so its continuation would not be the
+/// uninterrupted run's bytes.
+pub(crate) fn build_id() -> String {
+    format!(
+        "rca-dem {} (sources {})",
+        env!("CARGO_PKG_VERSION"),
+        env!("RCA_DEM_SOURCE_DIGEST")
+    )
+}
 
 /// What the schedule and the logs have done so far (the rest of a run is rebuilt from GEN
 /// and the options).
@@ -44,6 +56,8 @@ pub(crate) struct RunState {
 /// A run's state (see the module docs).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub(crate) struct Checkpoint {
+    /// [`build_id`] of the build that wrote it.
+    pub build: String,
     /// What the run read of GEN: (file relative to GEN, bytes, CRC-32), see [`gen_digest`].
     pub gen_files: Vec<(String, u64, u32)>,
     /// The options that shape the trajectory, as (name, value) (see [`options`]).

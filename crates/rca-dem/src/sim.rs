@@ -739,6 +739,7 @@ impl Run<'_> {
             drop_last_line(&mut csv);
         }
         let ck = Checkpoint {
+            build: checkpoint::build_id(),
             gen_files: gen_files.to_vec(),
             options: checkpoint::options(self.cfg),
             time_s: self.cfg.time,
@@ -769,6 +770,13 @@ impl Run<'_> {
             why,
         };
         let dt = self.fur.dt;
+        if ck.build != checkpoint::build_id() {
+            return Err(refuse(format!(
+                "written by {}, this is {}: another build may sum the forces in another order, and the run would not be the one never stopped; resume with the build that wrote it",
+                ck.build,
+                checkpoint::build_id()
+            )));
+        }
         if let Some(file) = checkpoint::gen_change(&ck.gen_files, gen_files) {
             return Err(refuse(format!(
                 "written for another GEN ({} differs); resume with the GEN the run started from",
