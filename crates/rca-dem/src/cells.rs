@@ -99,7 +99,7 @@ impl Grid {
     }
 }
 
-/// The particles in cell order (see [`Grid`]: the longest extent slowest; the given order
+/// The particles in cell order (see `Grid`: the longest extent slowest; the given order
 /// within a cell): neighbours in space are then mostly neighbours in memory, and a contiguous
 /// range of the order is a slab across the longest extent.
 pub struct CellOrder {
