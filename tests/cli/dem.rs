@@ -335,6 +335,33 @@ fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
     // A run whose --time ended inside the prefill (0.5 s) had another schedule.
     let early = dir.path().join("early");
     ok(dem(&early, "0.3", "1", &["--checkpoint-every", "100"]));
+    // While another process holds the directory's lock, neither a resume nor an overwrite
+    // touches it.
+    let lock = std::fs::File::open(early.join(".rca_dem.lock")).expect("the run's lock file");
+    lock.lock().unwrap();
+    let files = |d: &std::path::Path| {
+        let mut v: Vec<(std::ffi::OsString, Vec<u8>)> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| {
+                let e = e.unwrap();
+                (e.file_name(), std::fs::read(e.path()).unwrap())
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let before = files(&early);
+    for extra in [&["--resume"][..], &["--overwrite"][..]] {
+        refused(
+            dem(&early, "0.3", "1", extra),
+            &[
+                ".rca_dem.lock",
+                "another rca dem run is writing into this directory",
+            ],
+        );
+    }
+    assert_eq!(files(&early), before);
+    drop(lock);
     refused(
         dem(&early, "3", "1", &["--resume"]),
         &["its run had --time 0.3 s, which ends inside the prefill (0.5 s)"],

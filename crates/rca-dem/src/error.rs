@@ -30,6 +30,15 @@ pub enum DemError {
     /// An option is out of range.
     #[error("option {0}")]
     Option(String),
+    /// Another run holds the output directory's lock.
+    #[error(
+        "{}: another rca dem run is writing into this directory now (it holds this file's lock); wait for it to end or stop it, or choose another --out",
+        path.display()
+    )]
+    Busy {
+        /// The lock file.
+        path: PathBuf,
+    },
 }
 
 impl DemError {

@@ -31,4 +31,4 @@ mod physics_tests;
 
 pub use checkpoint::FILE as CHECKPOINT_FILE;
 pub use error::DemError;
-pub use sim::{DemConfig, Progress, Summary, run, run_with_progress};
+pub use sim::{DemConfig, LOCK_FILE, Progress, Summary, run, run_with_progress};

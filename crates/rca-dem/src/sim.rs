@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -844,6 +844,28 @@ impl Run<'_> {
     }
 }
 
+/// The lock file of an output directory.
+pub const LOCK_FILE: &str = ".rca_dem.lock";
+
+/// Locks `out`'s [`LOCK_FILE`] for this run, so that a second run into the same directory
+/// (a resume started twice, an `--overwrite` beside a live run) is refused instead of writing
+/// over the first one's files. An OS file lock: released when the process ends, however it
+/// ends, so a killed run leaves no stale lock.
+fn lock_out(out: &Path) -> Result<std::fs::File, DemError> {
+    let path = out.join(LOCK_FILE);
+    let f = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(DemError::io(&path))?;
+    match f.try_lock() {
+        Ok(()) => Ok(f),
+        Err(std::fs::TryLockError::WouldBlock) => Err(DemError::Busy { path }),
+        Err(std::fs::TryLockError::Error(e)) => Err(DemError::io(&path)(e)),
+    }
+}
+
 /// The run on the current thread pool: loads GEN, checks the options, copies the scene into
 /// the output, then steps through the schedule (from the checkpoint in the output when
 /// resuming), writing the checkpoints due.
@@ -851,6 +873,8 @@ fn run_inner(cfg: &DemConfig, progress: Progress) -> Result<Summary, DemError> {
     let fur: Furnace = load(&cfg.gen_dir, cfg.rolling_friction)?;
     let sched = Schedule::new(cfg, fur.dt)?;
     std::fs::create_dir_all(&cfg.out).map_err(DemError::io(&cfg.out))?;
+    // Held until the run returns; before anything in OUT is read, removed or written.
+    let _lock = lock_out(&cfg.out)?;
     let gen_files = checkpoint::gen_digest(&cfg.gen_dir)?;
 
     let mut run = Run::new(cfg, &fur, sched);
