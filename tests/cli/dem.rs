@@ -337,7 +337,7 @@ fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
     ok(dem(&early, "0.3", "1", &["--checkpoint-every", "100"]));
     // While another process holds the directory's lock, neither a resume nor an overwrite
     // touches it.
-    let lock = std::fs::File::open(early.join(".rca_dem.lock")).expect("the run's lock file");
+    let lock = std::fs::File::open(early.join(rca_dem::LOCK_FILE)).expect("the run's lock file");
     lock.lock().unwrap();
     let files = |d: &std::path::Path| {
         let mut v: Vec<(std::ffi::OsString, Vec<u8>)> = std::fs::read_dir(d)
@@ -355,7 +355,7 @@ fn dem_resumed_from_a_checkpoint_writes_the_same_bytes() {
         refused(
             dem(&early, "0.3", "1", extra),
             &[
-                ".rca_dem.lock",
+                rca_dem::LOCK_FILE,
                 "another rca dem run is writing into this directory",
             ],
         );

@@ -10,9 +10,9 @@
 //! (i, j), so that is the order of the partner's index — then its walls in wall order and
 //! gravity last; a pair's force is always computed from its i's side (the other side's is
 //! bit for bit its negation). The particles are split into one block (a contiguous range,
-//! a slab across the bed's longest extent) per thread; a block sweeps, in pair order, first the pairs that reach it from
-//! earlier blocks (adding only to its own particle), then its own rows (adding to both
-//! particles when both are its own). A pair across two blocks is so computed twice, from the
+//! a slab across the bed's longest extent) per thread; a block sweeps, in pair order, first
+//! the pairs that reach it from earlier blocks (adding only to its own particle), then its
+//! own rows (adding to both particles when both are its own). A pair across two blocks is so computed twice, from the
 //! same inputs (the history of the receiving side is a copy taken before the sweep), and the
 //! order per particle is the pair order whatever the blocks: the same bits for any number
 //! of threads, with no atomics and no reduction whose order depends on scheduling.
