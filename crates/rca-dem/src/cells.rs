@@ -1,7 +1,8 @@
-//! Neighbour search: a cell list (cells at least as wide as the largest interaction range
-//! `2 r_max + skin`) builds a Verlet list of pairs closer than `ri + rj + skin`; it is rebuilt
-//! when some particle has moved more than `skin/2` since the last build (LAMMPS/LIGGGHTS
-//! `neighbor SKIN bin` with `neigh_modify delay 0 check yes`). O(n) per build.
+//! Neighbour search: a cell list (cells at least as wide as `2 r_max + skin`) builds a Verlet
+//! list of pairs closer than `ri + rj + (reach_i + reach_j)`, where a particle's reach is how
+//! far it may move before the next build: `skin/2` for all but the particles already moving
+//! fast at the build, which get more (`Engine::reach`). With every reach `skin/2` this is
+//! LAMMPS/LIGGGHTS `neighbor SKIN bin` with `neigh_modify delay 0 check yes`. O(n) per build.
 //!
 //! Output order is fixed — pairs sorted by (i, j), i < j, indices into the particle arrays —
 //! whatever the thread count, because each particle's partners are collected and sorted on
@@ -129,12 +130,17 @@ pub fn cell_order(x: &[V3], radius: &[f64], skin: f64) -> CellOrder {
 }
 
 impl CellOrder {
-    /// [`build_pairs`] for the particles once permuted by `order` (`x`, `radius` in the new
-    /// order). Every partner `j > i` lies in i's cell after it or in one of the 13 cells that
-    /// follow it in the cell numbering; those come as five runs of memory in increasing order
-    /// (i's row of cells from i on; then the next row; then the three rows of the next layer),
-    /// so each row of pairs comes out sorted, with no sort and no `j > i` test.
-    pub fn pairs(&self, x: &[V3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
+    /// The pairs `(i, j)`, `i < j`, closer than `ri + rj + (reach_i + reach_j)`, sorted, for
+    /// the particles once permuted by `order` (`x`, `radius`, `reach` in the new order; m).
+    /// With every reach at most `skin/2` (the `skin` of [`cell_order`]) this is
+    /// [`build_pairs`]: every partner `j > i` lies in i's cell after it or in one of the 13
+    /// cells that follow it in the cell numbering; those come as five runs of memory in
+    /// increasing order (i's row of cells from i on; then the next row; then the three rows
+    /// of the next layer), so each row of pairs comes out sorted, with no sort and no `j > i`
+    /// test. A particle whose `r + reach` exceeds half a cell ("wide": one moving fast at the
+    /// build) may have partners farther than the next cell: those are searched in every cell
+    /// within its range and merged in.
+    pub fn pairs(&self, x: &[V3], radius: &[f64], reach: &[f64]) -> Vec<(u32, u32)> {
         let n = x.len();
         if n < 2 {
             return Vec::new();
@@ -153,7 +159,7 @@ impl CellOrder {
                     let x_hi = (ci[0] + 1).min(d[0] - 1);
                     let mut scan = |a: usize, b: usize| {
                         for j in a..b {
-                            let cut = radius[i] + radius[j] + skin;
+                            let cut = radius[i] + radius[j] + (reach[i] + reach[j]);
                             let dd = [xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]];
                             if dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2] < cut * cut {
                                 out.push((i as u32, j as u32));
@@ -177,8 +183,124 @@ impl CellOrder {
                 out
             })
             .collect();
-        concat(chunks)
+        let pairs = concat(chunks);
+        let wide = self.wide_pairs(x, radius, reach);
+        if wide.is_empty() {
+            pairs
+        } else {
+            merge(&pairs, &wide)
+        }
     }
+
+    /// The pairs of the wide particles (see [`CellOrder::pairs`]) that the search of
+    /// adjacent cells does not see, sorted as `(min, max)`: partners in cells two or more
+    /// apart along some axis. The adjacent search examines every pair of particles in the
+    /// same or adjacent cells (whichever comes first in memory finds the other), so the two
+    /// sets are disjoint; a pair of two wide particles is kept from the first's side.
+    fn wide_pairs(&self, x: &[V3], radius: &[f64], reach: &[f64]) -> Vec<(u32, u32)> {
+        let (grid, start) = (&self.grid, &self.start);
+        let half_cell = 0.5 * grid.cs;
+        let is_wide: Vec<bool> = (0..x.len())
+            .map(|i| radius[i] + reach[i] > half_cell)
+            .collect();
+        let wide: Vec<usize> = (0..x.len()).filter(|&i| is_wide[i]).collect();
+        if wide.is_empty() {
+            return Vec::new();
+        }
+        let far = (0..x.len())
+            .map(|i| radius[i] + reach[i])
+            .fold(0.0, f64::max);
+        let d = grid.d;
+        let mut out: Vec<(u32, u32)> = wide
+            .par_iter()
+            .with_min_len(64)
+            .fold(Vec::new, |mut out, &i| {
+                let xi = x[i];
+                let ci = grid.cell3(&xi);
+                // The cells within i's largest range (no partner is farther than that):
+                // along the slow axes those whose distance from i is below it, and in each
+                // row the run of cells within what is left of it.
+                let range = radius[i] + reach[i] + far;
+                let u = [0, 1, 2].map(|k| xi[grid.axes[k]] - grid.lo[k]);
+                let gap = |k: usize, c: usize| {
+                    let a = c as f64 * grid.cs;
+                    (a - u[k]).max(u[k] - (a + grid.cs)).max(0.0)
+                };
+                let k = (range / grid.cs).ceil() as usize;
+                let span = |a: usize| ci[a].saturating_sub(k)..=(ci[a] + k).min(d[a] - 1);
+                for cz in span(2) {
+                    let gz = gap(2, cz);
+                    for cy in span(1) {
+                        let gy = gap(1, cy);
+                        let rest = range * range - gz * gz - gy * gy;
+                        if rest <= 0.0 {
+                            continue;
+                        }
+                        let w = rest.sqrt();
+                        // Truncation is the floor of these non-negative quotients.
+                        let x_lo = ((u[0] - w).max(0.0) / grid.cs) as usize;
+                        let x_hi = (((u[0] + w) / grid.cs) as usize).min(d[0] - 1);
+                        let row = (cz * d[1] + cy) * d[0];
+                        let mut run = |a: usize, b: usize| {
+                            for j in start[row + a] as usize..start[row + b + 1] as usize {
+                                if is_wide[j] && j < i {
+                                    continue;
+                                }
+                                let cut = radius[i] + radius[j] + (reach[i] + reach[j]);
+                                let dd = [xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]];
+                                if dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2] < cut * cut {
+                                    out.push((i.min(j) as u32, i.max(j) as u32));
+                                }
+                            }
+                        };
+                        if cz.abs_diff(ci[2]) <= 1 && cy.abs_diff(ci[1]) <= 1 {
+                            // The adjacent cells of this row are the adjacent search's.
+                            if ci[0] >= x_lo + 2 {
+                                run(x_lo, ci[0] - 2);
+                            }
+                            if ci[0] + 2 <= x_hi {
+                                run(ci[0] + 2, x_hi);
+                            }
+                        } else if x_lo <= x_hi {
+                            run(x_lo, x_hi);
+                        }
+                    }
+                }
+                out
+            })
+            .reduce(Vec::new, |mut a, b| {
+                a.extend(b);
+                a
+            });
+        out.par_sort_unstable();
+        out
+    }
+}
+
+/// The union of two sorted lists of pairs without duplicates, sorted.
+fn merge(a: &[(u32, u32)], b: &[(u32, u32)]) -> Vec<(u32, u32)> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].cmp(&b[j]) {
+            std::cmp::Ordering::Less => {
+                out.push(a[i]);
+                i += 1;
+            }
+            std::cmp::Ordering::Greater => {
+                out.push(b[j]);
+                j += 1;
+            }
+            std::cmp::Ordering::Equal => {
+                out.push(a[i]);
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    out.extend_from_slice(&a[i..]);
+    out.extend_from_slice(&b[j..]);
+    out
 }
 
 /// The chunks' pairs, in chunk order.
@@ -289,17 +411,21 @@ mod tests {
             let co = cell_order(&x, &r, skin);
             let xs: Vec<V3> = co.order.iter().map(|&k| x[k as usize]).collect();
             let rs: Vec<f64> = co.order.iter().map(|&k| r[k as usize]).collect();
-            let sorted = co.pairs(&xs, &rs, skin);
-            assert!(sorted.windows(2).all(|w| w[0] < w[1]), "rows sorted");
-            let mut back: Vec<(u32, u32)> = sorted
-                .iter()
-                .map(|&(a, b)| {
-                    let (a, b) = (co.order[a as usize], co.order[b as usize]);
-                    (a.min(b), a.max(b))
-                })
-                .collect();
-            back.sort_unstable();
-            assert_eq!(back, want, "cell order, n = {n}, stretch {stretch:?}");
+            let back = |sorted: Vec<(u32, u32)>| {
+                assert!(sorted.windows(2).all(|w| w[0] < w[1]), "rows sorted");
+                let mut back: Vec<(u32, u32)> = sorted
+                    .iter()
+                    .map(|&(a, b)| {
+                        let (a, b) = (co.order[a as usize], co.order[b as usize]);
+                        (a.min(b), a.max(b))
+                    })
+                    .collect();
+                back.sort_unstable();
+                back
+            };
+            let half = vec![0.5 * skin; n];
+            let got = back(co.pairs(&xs, &rs, &half));
+            assert_eq!(got, want, "cell order, n = {n}, stretch {stretch:?}");
             // The longest extent is numbered slowest (blocks are slabs across it), the
             // shortest fastest.
             if stretch != [1.0; 3] {
@@ -311,6 +437,73 @@ mod tests {
                     g.axes
                 );
             }
+        }
+    }
+
+    /// Particles with reaches of up to 8 skins (fast at the build) have partners cells away:
+    /// the cell-order search finds exactly the pairs within `ri + rj + (reach_i + reach_j)`,
+    /// those in cells two or more apart among them.
+    #[test]
+    fn wide_reaches_equal_brute_force() {
+        for (n, spread, stretch, every) in [
+            (1500usize, 0.3, [1.0, 1.0, 1.0], 7u64),
+            (2000, 0.5, [2.5, 1.0, 0.4], 3),
+            (800, 0.25, [0.4, 1.0, 2.5], 20),
+        ] {
+            let x: Vec<V3> = (0..n as u64)
+                .map(|k| {
+                    [0usize, 1, 2]
+                        .map(|c| stretch[c] * spread * uniform(2, Stream::Feed, k, c as u64))
+                })
+                .collect();
+            let r: Vec<f64> = (0..n as u64)
+                .map(|k| 0.005 + 0.01 * uniform(2, Stream::Prefill, k, 0))
+                .collect();
+            let skin = 0.004;
+            let reach: Vec<f64> = (0..n as u64)
+                .map(|k| {
+                    let u = uniform(2, Stream::Prefill, k, 1);
+                    if k % every == 1 {
+                        (0.5 + 7.5 * u) * skin
+                    } else {
+                        0.5 * skin
+                    }
+                })
+                .collect();
+            let co = cell_order(&x, &r, skin);
+            let mut want = Vec::new();
+            for i in 0..n {
+                for j in i + 1..n {
+                    let d = crate::vec3::norm(crate::vec3::sub(x[i], x[j]));
+                    if d < r[i] + r[j] + (reach[i] + reach[j]) {
+                        want.push((i as u32, j as u32));
+                    }
+                }
+            }
+            let apart = want
+                .iter()
+                .filter(|&&(i, j)| {
+                    let (a, b) = (co.grid.cell3(&x[i as usize]), co.grid.cell3(&x[j as usize]));
+                    (0..3).any(|k| a[k].abs_diff(b[k]) >= 2)
+                })
+                .count();
+            assert!(apart > 5, "pairs in cells two apart: {apart}");
+            let by = |v: &[f64]| -> Vec<f64> { co.order.iter().map(|&k| v[k as usize]).collect() };
+            let xs: Vec<V3> = co.order.iter().map(|&k| x[k as usize]).collect();
+            let sorted = co.pairs(&xs, &by(&r), &by(&reach));
+            assert!(
+                sorted.windows(2).all(|w| w[0] < w[1]),
+                "sorted, no duplicates"
+            );
+            let mut got: Vec<(u32, u32)> = sorted
+                .iter()
+                .map(|&(a, b)| {
+                    let (a, b) = (co.order[a as usize], co.order[b as usize]);
+                    (a.min(b), a.max(b))
+                })
+                .collect();
+            got.sort_unstable();
+            assert_eq!(got, want, "n = {n}, stretch {stretch:?}");
         }
     }
 }

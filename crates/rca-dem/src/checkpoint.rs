@@ -20,7 +20,7 @@ use crate::sim::{DemConfig, Summary};
 pub const FILE: &str = "dem_checkpoint.bin";
 const MAGIC: &[u8] = b"rca dem checkpoint\n";
 /// Bumped whenever [`Checkpoint`] or what it holds changes shape.
-const FORMAT: u32 = 3;
+const FORMAT: u32 = 4;
 
 /// The build that writes and reads checkpoints: the crate version and a digest of the
 /// sources that shape a trajectory (see `build.rs`). Another build may sum forces in another

@@ -36,6 +36,11 @@ const MIN_LEN: usize = 256;
 /// Pairs per parallel task.
 const PAIR_CHUNK: usize = 1024;
 
+/// The steps a fast particle's reach is made for, and its largest reach in skins
+/// ([`Engine::reach`]).
+pub(crate) const REACH_STEPS: f64 = 150.0;
+const REACH_CAP: f64 = 2.0;
+
 /// Particle arrays (structure of arrays), in the engine's memory order (cell order at the
 /// last neighbour build, particles added since then at the end); [`Engine::by_id`] gives the
 /// id order.
@@ -166,6 +171,9 @@ struct Lists {
     walls: Vec<WallSlot>,
     /// Positions at the build, m.
     x_build: Vec<V3>,
+    /// How far each particle may move from `x_build` before the lists are rebuilt, m (see
+    /// [`Engine::reach`]).
+    reach: Vec<f64>,
     /// Particle ranges of the thread blocks (`blocks[b]..blocks[b + 1]`).
     blocks: Vec<usize>,
     /// Per block, the pairs from earlier blocks into it, in pair order.
@@ -309,6 +317,9 @@ pub struct Engine {
     pub step: u64,
     /// Neighbour list builds done.
     pub n_builds: u64,
+    /// The steps of motion a fast particle's reach is made for ([`Engine::reach`]; 0: every
+    /// reach is half the skin, LIGGGHTS' rule, which the tests compare with).
+    pub(crate) reach_steps: f64,
     /// Where the time went (wall clock, s).
     pub times: PhaseTimes,
     lists: Lists,
@@ -449,8 +460,9 @@ struct Task<'a> {
     w0: u32,
     /// CSR of the wall slots of all particles (`Lists::wall_start`).
     wall_start: &'a [u32],
-    /// Positions of all particles at the build, m.
+    /// Positions of all particles at the build, m, and how far each may move from it, m.
     x_build: &'a [V3],
+    reach: &'a [f64],
     /// Velocities and spins after the half-kick, m/s and rad/s.
     v_next: &'a mut [V3],
     omega_next: &'a mut [V3],
@@ -481,8 +493,6 @@ struct BlockInput<'a> {
     /// Keep each touching pair's force for the contact dump (steps whose end state is looked
     /// at; the others' would be overwritten unread, a store per contact and step saved).
     record: bool,
-    /// Squared displacement from the build position (m²) past which the lists are rebuilt.
-    trigger: f64,
 }
 
 impl Lists {
@@ -526,6 +536,7 @@ impl Lists {
         let (mut vn, mut wn) = (l.v_next.as_mut_slice(), l.omega_next.as_mut_slice());
         let mut xn = l.x_next.as_mut_slice();
         let (wall_start, x_build) = (l.wall_start.as_slice(), l.x_build.as_slice());
+        let reach = l.reach.as_slice();
         for b in 0..nb {
             let (lo, hi) = (l.blocks[b], l.blocks[b + 1]);
             let (p0, p1) = (l.row_start[lo] as usize, l.row_start[hi] as usize);
@@ -557,6 +568,7 @@ impl Lists {
                 w0,
                 wall_start,
                 x_build,
+                reach,
                 v_next: vh,
                 omega_next: mh,
                 x_next: xh,
@@ -589,6 +601,7 @@ fn run_block(input: &BlockInput, task: Task) -> (bool, f64) {
         w0,
         wall_start,
         x_build,
+        reach,
         v_next,
         omega_next,
         x_next,
@@ -610,7 +623,8 @@ fn run_block(input: &BlockInput, task: Task) -> (bool, f64) {
         f[q] = fi;
         t[q] = ti;
         if input.integrate {
-            moved |= kick_particle(input, i, q, fi, ti, x_build, v_next, omega_next, x_next);
+            let build = (x_build, reach);
+            moved |= kick_particle(input, i, q, fi, ti, build, v_next, omega_next, x_next);
         }
     }
     (moved, started.elapsed().as_secs_f64())
@@ -710,8 +724,9 @@ fn wall_forces(input: &BlockInput, i: usize, ws: &mut [WallSlot], fi: &mut V3, t
 
 /// The final half-kick of particle `i` (the block's `q`-th) with its force `fi` (N) and
 /// torque `ti` (N m), into `v_next` and `omega_next`; when drifting, also the next step's
-/// first half with the same forces, into `x_next`. Returns whether it then is more than half
-/// the skin from its build position (`x_build`, m).
+/// first half with the same forces, into `x_next`. Returns whether it then is farther from
+/// its build position than its reach (`build`: the positions at the build and the reaches,
+/// m).
 #[inline(always)]
 fn kick_particle(
     input: &BlockInput,
@@ -719,7 +734,7 @@ fn kick_particle(
     q: usize,
     fi: V3,
     ti: V3,
-    x_build: &[V3],
+    (x_build, reach): (&[V3], &[f64]),
     v_next: &mut [V3],
     omega_next: &mut [V3],
     x_next: &mut [V3],
@@ -745,7 +760,7 @@ fn kick_particle(
         }
         if let Some(b) = x_build.get(i) {
             let d = [xi[0] - b[0], xi[1] - b[1], xi[2] - b[2]];
-            moved = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > input.trigger;
+            moved = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > reach[i] * reach[i];
         }
         x_next[q] = xi;
     }
@@ -774,6 +789,7 @@ impl Engine {
             skin,
             step: 0,
             n_builds: 0,
+            reach_steps: REACH_STEPS,
             times: PhaseTimes::default(),
             lists: Lists::default(),
             dirty: true,
@@ -881,8 +897,29 @@ impl Engine {
         l.walls.truncate(s);
         l.wall_start = start;
         keep(&mut l.x_build, &kill[..nl]);
+        keep(&mut l.reach, &kill[..nl]);
         l.index_rows();
         l.split(rayon::current_num_threads());
+    }
+
+    /// How far a particle moving at `v` (m/s) at a build may go before the next, m: half the
+    /// skin (the pairs within `ri + rj + skin` then hold every contact until then), or for a
+    /// particle already moving fast (a fed particle falling), the way it goes in
+    /// [`REACH_STEPS`] steps at its speed and gravity's acceleration, at most [`REACH_CAP`]
+    /// skins. Its pairs are then searched within `ri + rj + reach_i + reach_j` and its walls
+    /// within `ri + reach_i`: the few fast particles get more partners, and stop setting the
+    /// rebuilds (at 1/6 scale nearly every build was one of them crossing half the skin, with
+    /// the bed still).
+    fn reach(&self, v: V3) -> f64 {
+        let half = 0.5 * self.skin;
+        let t = self.reach_steps * self.dt;
+        let g = dot(self.gravity, self.gravity).sqrt();
+        let way = dot(v, v).sqrt() * t + 0.5 * g * t * t;
+        if way > half {
+            way.min(REACH_CAP * self.skin)
+        } else {
+            half
+        }
     }
 
     /// Rebuilds the neighbour lists: re-sorts the particles into cell order, lists the pairs
@@ -894,12 +931,13 @@ impl Engine {
         self.p.permute(&cells.order);
         let order = &cells.order;
         let p = &self.p;
-        let pairs = cells.pairs(&p.x, &p.radius, self.skin);
+        let reach: Vec<f64> = p.v.iter().map(|&v| self.reach(v)).collect();
+        let pairs = cells.pairs(&p.x, &p.radius, &reach);
         let np = pairs.len();
         let (radsum, state, touch) = pair_states(&self.table, p, &pairs, |_, i, j| {
             carry_over(&old, order[i], order[j])
         });
-        let (wall_start, wslots) = wall_slots(&self.walls, p, self.skin, &old, order);
+        let (wall_start, wslots) = wall_slots(&self.walls, p, self.skin, &reach, &old, order);
         let mut force = old.force;
         force.clear();
         force.resize(np, ZERO);
@@ -913,6 +951,7 @@ impl Engine {
             wall_start,
             walls: wslots,
             x_build: p.x.clone(),
+            reach,
             blocks: old.blocks,
             cross: Vec::new(),
             block_work: old.block_work,
@@ -973,7 +1012,6 @@ impl Engine {
             integrate,
             drift,
             record: !drift,
-            trigger: 0.25 * self.skin * self.skin,
         };
         let tasks = l.block_tasks(&mut p.f, &mut p.torque, drift);
         let t_tasks = Instant::now();
@@ -1051,7 +1089,6 @@ impl Engine {
         }
         let t = Instant::now();
         let p = &mut self.p;
-        let trigger = 0.25 * self.skin * self.skin;
         let moved = integrate::initial(
             self.dt,
             &mut p.x,
@@ -1061,7 +1098,7 @@ impl Engine {
             &p.torque,
             &p.radius,
             &p.mass,
-            (&self.lists.x_build, trigger),
+            (&self.lists.x_build, &self.lists.reach),
         );
         self.moved |= moved;
         self.times.drift_s += t.elapsed().as_secs_f64();
@@ -1174,7 +1211,8 @@ fn carry_over(old: &Lists, a: u32, b: u32) -> Option<(V3, bool)> {
         return None;
     }
     let row = old.row_start[lo as usize] as usize..old.row_start[lo as usize + 1] as usize;
-    let k = row.start + old.pairs[row].iter().position(|q| q.1 == hi)?;
+    // A row is sorted by j; a fast particle's row is long (see `Engine::reach`).
+    let k = row.start + old.pairs[row].binary_search_by_key(&hi, |q| q.1).ok()?;
     let s = old.state[k].shear;
     Some((
         if a == lo { s } else { [-s[0], -s[1], -s[2]] },
@@ -1236,18 +1274,21 @@ fn pair_states(
 }
 
 /// The wall slots of every particle, in wall order, with the tangential histories (m)
-/// carried over from the `old` lists (`skin`, m; `order[k]`: the old index of the new k-th
-/// particle): the CSR starts and the slots.
+/// carried over from the `old` lists (`skin`, m; `reach`: how far each particle may move
+/// before the next build, m; `order[k]`: the old index of the new k-th particle): the CSR
+/// starts and the slots.
 fn wall_slots(
     walls: &[Wall],
     p: &Particles,
     skin: f64,
+    reach: &[f64],
     old: &Lists,
     order: &[u32],
 ) -> (Vec<u32>, Vec<WallSlot>) {
     // Walls within reach: the distance to a wall changes by at most the displacement
-    // (every shape's distance is 1-Lipschitz), and a particle moves at most half the skin
-    // before the next build, so `d < r + skin` keeps every wall it can touch.
+    // (every shape's distance is 1-Lipschitz), and a particle moves at most its reach
+    // (mostly half the skin) before the next build, so `d < r + max(skin, reach)` keeps
+    // every wall it can touch.
     let per: Vec<(Vec<u32>, Vec<WallSlot>)> = (0..p.len())
         .into_par_iter()
         .with_min_len(MIN_LEN)
@@ -1262,7 +1303,7 @@ fn wall_slots(
                     &[]
                 };
                 for (w, wall) in walls.iter().enumerate() {
-                    if wall.signed_distance(p.x[i]) < p.radius[i] + skin {
+                    if wall.signed_distance(p.x[i]) < p.radius[i] + skin.max(reach[i]) {
                         let shear = prev
                             .iter()
                             .find(|s| s.wall == w as u32)

@@ -18,8 +18,8 @@ pub(crate) const INERTIA: f64 = 0.4;
 const MIN_LEN: usize = 256;
 
 /// First half: kick with the old forces, drift, kick the spin. Returns whether some particle
-/// listed in `build.0` (positions at the last neighbour build, m) is now farther than
-/// `√build.1` from it.
+/// listed in `build.0` (positions at the last neighbour build, m) is now farther from it than
+/// its reach `build.1[i]` (m).
 pub fn initial(
     dt: f64,
     x: &mut [V3],
@@ -29,11 +29,11 @@ pub fn initial(
     t: &[V3],
     radius: &[f64],
     mass: &[f64],
-    build: (&[V3], f64),
+    build: (&[V3], &[f64]),
 ) -> bool {
     let dtf = 0.5 * dt;
     let dtfrotate = dtf / INERTIA;
-    let (x_build, trigger) = build;
+    let (x_build, reach) = build;
     x.par_iter_mut()
         .zip(v.par_iter_mut())
         .zip(omega.par_iter_mut())
@@ -51,7 +51,7 @@ pub fn initial(
             }
             x_build.get(i).is_some_and(|b| {
                 let d = [x[0] - b[0], x[1] - b[1], x[2] - b[2]];
-                d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > trigger
+                d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > reach[i] * reach[i]
             })
         })
         .reduce(|| false, |a, b| a || b)

@@ -562,3 +562,115 @@ fn removal_compacts_the_lists_to_what_a_rebuild_gives() {
         assert!(norm(sub(x.1, y.1)) < 1e-9 * norm(x.1).max(1e-12));
     }
 }
+
+#[test]
+fn fast_particles_keep_every_contact_with_fewer_builds() {
+    // A batch thrown at 3-5 m/s onto a settled pile and the floor beside it: every step, the contacts the engine
+    // computed (pairs and floor) are exactly those a brute-force search finds, whether the
+    // fast particles get a long reach (the engine's rule) or half the skin like every other
+    // (LIGGGHTS' rule); the long reach needs fewer neighbour builds.
+    let run = |reach_steps: f64| {
+        let mut g = pile([8, 8, 4], 5, None);
+        // The furnace decks' skin (0.6 r_max): the fast particles' reach then spans cells.
+        g.skin = 0.6 * R;
+        g.reach_steps = reach_steps;
+        g.setup();
+        for _ in 0..2000 {
+            g.step();
+        }
+        let top = g.p.x.iter().map(|x| x[2]).fold(0.0, f64::max);
+        let mut id = 1000;
+        // Onto the pile (x < 0.15 m) and beside it, onto the bare floor.
+        for i in 0..7 {
+            for j in 0..4 {
+                for k in 0..4 {
+                    let u = |c| crate::rng::uniform(9, crate::rng::Stream::Feed, id as u64, c);
+                    let x = [
+                        0.03 + 0.03 * i as f64 + 0.002 * u(0),
+                        0.03 + 0.03 * j as f64,
+                        top + 0.04 + 0.03 * k as f64,
+                    ];
+                    let v = [0.6 * u(1) - 0.3, 0.6 * u(2) - 0.3, -3.0 - 2.0 * u(3)];
+                    g.add(id, 1, x, v, R, mass(R));
+                    id += 1;
+                }
+            }
+        }
+        let builds = g.n_builds;
+        let (mut pairs_seen, mut floor_seen) = (0, 0);
+        for step in 0..1500 {
+            g.step();
+            let n = g.p.len();
+            let mut want = Vec::new();
+            for a in 0..n {
+                for b in a + 1..n {
+                    if norm(sub(g.p.x[a], g.p.x[b])) < g.p.radius[a] + g.p.radius[b] {
+                        let (ia, ib) = (g.p.id[a], g.p.id[b]);
+                        want.push((ia.min(ib), ia.max(ib)));
+                    }
+                }
+            }
+            want.sort_unstable();
+            let mut got: Vec<(u32, u32)> = g
+                .pair_rows()
+                .iter()
+                .map(|r| {
+                    let (ia, ib) = (g.p.id[r.i], g.p.id[r.j]);
+                    (ia.min(ib), ia.max(ib))
+                })
+                .collect();
+            got.sort_unstable();
+            assert_eq!(got, want, "pairs at step {step}, reach steps {reach_steps}");
+            let mut want: Vec<u32> = (0..n)
+                .filter(|&a| g.p.x[a][2] < g.p.radius[a])
+                .map(|a| g.p.id[a])
+                .collect();
+            want.sort_unstable();
+            let mut got: Vec<u32> = g.wall_rows().iter().map(|r| g.p.id[r.i]).collect();
+            got.sort_unstable();
+            assert_eq!(
+                got, want,
+                "floor contacts at step {step}, reach steps {reach_steps}"
+            );
+            pairs_seen += g
+                .pair_rows()
+                .iter()
+                .filter(|r| g.p.id[r.i] >= 1000 || g.p.id[r.j] >= 1000)
+                .count();
+            floor_seen += want.len();
+        }
+        // The batch has landed: contacts of thrown particles were checked.
+        assert!(pairs_seen > 1000, "{pairs_seen}");
+        assert!(floor_seen > 1000, "{floor_seen}");
+        g.n_builds - builds
+    };
+    let (long, half) = (run(crate::engine::REACH_STEPS), run(0.0));
+    println!(
+        "builds while the batch falls and lands: {long} with the long reach, {half} with half the skin"
+    );
+    assert!(2 * long < half, "{long} against {half}");
+}
+
+#[test]
+fn fast_particles_two_cells_apart_are_listed() {
+    // Two spheres closing at 6 m/s, 28 mm apart at the build (cut 2R + reach_a + reach_b
+    // = 38 mm), in cells 0 and 2 of a 26 mm grid (a third sphere at rest fixes its origin):
+    // the pair is not in adjacent cells, yet must be listed, since they touch before either
+    // has gone its reach (9 mm) and the lists are rebuilt.
+    let mut g = Engine::new(table(0.5, 0.5, None), vec![], 2, ZERO, 2e-5, 0.6 * R);
+    g.add(1, 1, [0.0, 0.5, 0.0], ZERO, R, mass(R));
+    g.add(2, 1, [0.025, 0.0, 0.0], [3.0, 0.0, 0.0], R, mass(R));
+    g.add(3, 1, [0.053, 0.0, 0.0], [-3.0, 0.0, 0.0], R, mass(R));
+    g.setup();
+    let builds = g.n_builds;
+    let mut touched = 0;
+    for step in 0..100 {
+        g.step();
+        let (a, b) = (g.index_of(2).expect("2"), g.index_of(3).expect("3"));
+        let want = norm(sub(g.p.x[a], g.p.x[b])) < 2.0 * R;
+        assert_eq!(g.pair_rows().len(), usize::from(want), "step {step}");
+        touched += usize::from(want);
+    }
+    assert!(touched > 10, "{touched}");
+    assert_eq!(g.n_builds, builds, "touched before any rebuild");
+}

@@ -27,6 +27,8 @@ pub(crate) struct EngineState {
     wall_start: Vec<u32>,
     walls: Vec<WallSlot>,
     x_build: Vec<V3>,
+    /// How far each particle may move from its build position, m.
+    reach: Vec<f64>,
     dirty: bool,
     moved: bool,
     drifted: bool,
@@ -60,6 +62,7 @@ impl Engine {
             wall_start: l.wall_start.clone(),
             walls: l.walls.clone(),
             x_build: l.x_build.clone(),
+            reach: l.reach.clone(),
             dirty: self.dirty,
             moved: self.moved,
             drifted: self.drifted,
@@ -88,6 +91,7 @@ impl Engine {
             wall_start: s.wall_start,
             walls: s.walls,
             x_build: s.x_build,
+            reach: s.reach,
             ..Lists::default()
         };
         self.lists.index_rows();
@@ -145,6 +149,19 @@ fn check(s: &EngineState, ntypes: usize, nwalls: usize) -> Result<(), String> {
     let nl = s.x_build.len();
     if nl > n {
         return Err(format!("neighbour lists of {nl} particles for {n}"));
+    }
+    if s.reach.len() != nl {
+        return Err(format!(
+            "{} neighbour reaches for the lists of {nl} particles",
+            s.reach.len()
+        ));
+    }
+    // A reach that is not a positive finite length would keep a list past its validity.
+    if let Some(k) = s.reach.iter().position(|r| !(r.is_finite() && *r > 0.0)) {
+        return Err(format!(
+            "particle {} has a neighbour reach of {} m",
+            p.id[k], s.reach[k]
+        ));
     }
     if !s.x_build.iter().all(finite) || !s.shear.iter().chain(&s.force).all(finite) {
         return Err("neighbour lists with positions or histories that are not finite".into());
@@ -214,6 +231,7 @@ mod tests {
             wall_start: vec![0],
             walls: vec![],
             x_build: vec![],
+            reach: vec![],
             dirty: false,
             moved: false,
             drifted: false,
@@ -230,6 +248,7 @@ mod tests {
             s.p.radius.push(0.01);
             s.p.mass.push(0.001);
             s.x_build.push([0.0; 3]);
+            s.reach.push(0.001);
             s.wall_start.push(0);
         }
         s.pairs.push((0, 1));
@@ -286,6 +305,20 @@ mod tests {
         bad(
             &|t| t.x_build.push([0.0; 3]),
             "neighbour lists of 3 particles for 2",
+        );
+        bad(
+            &|t| {
+                t.reach.pop();
+            },
+            "1 neighbour reaches for the lists of 2",
+        );
+        bad(
+            &|t| t.reach[1] = 0.0,
+            "particle 2 has a neighbour reach of 0 m",
+        );
+        bad(
+            &|t| t.reach[0] = f64::NAN,
+            "particle 1 has a neighbour reach of NaN",
         );
     }
 }
