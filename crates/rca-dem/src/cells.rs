@@ -370,6 +370,25 @@ mod tests {
     use super::*;
     use crate::rng::{Stream, uniform};
 
+    /// The pairs of a cell-order search (indices in cell order), checked to be sorted
+    /// without duplicates, as sorted `(min, max)` pairs of the particles' indices before the
+    /// sort.
+    fn in_input_order(co: &CellOrder, sorted: &[(u32, u32)]) -> Vec<(u32, u32)> {
+        assert!(
+            sorted.windows(2).all(|w| w[0] < w[1]),
+            "sorted, no duplicates"
+        );
+        let mut back: Vec<(u32, u32)> = sorted
+            .iter()
+            .map(|&(a, b)| {
+                let (a, b) = (co.order[a as usize], co.order[b as usize]);
+                (a.min(b), a.max(b))
+            })
+            .collect();
+        back.sort_unstable();
+        back
+    }
+
     #[test]
     fn cell_list_equals_brute_force() {
         // Cubes, and boxes longest in each of the axes (the grid numbers its cells along the
@@ -411,20 +430,8 @@ mod tests {
             let co = cell_order(&x, &r, skin);
             let xs: Vec<V3> = co.order.iter().map(|&k| x[k as usize]).collect();
             let rs: Vec<f64> = co.order.iter().map(|&k| r[k as usize]).collect();
-            let back = |sorted: Vec<(u32, u32)>| {
-                assert!(sorted.windows(2).all(|w| w[0] < w[1]), "rows sorted");
-                let mut back: Vec<(u32, u32)> = sorted
-                    .iter()
-                    .map(|&(a, b)| {
-                        let (a, b) = (co.order[a as usize], co.order[b as usize]);
-                        (a.min(b), a.max(b))
-                    })
-                    .collect();
-                back.sort_unstable();
-                back
-            };
             let half = vec![0.5 * skin; n];
-            let got = back(co.pairs(&xs, &rs, &half));
+            let got = in_input_order(&co, &co.pairs(&xs, &rs, &half));
             assert_eq!(got, want, "cell order, n = {n}, stretch {stretch:?}");
             // The longest extent is numbered slowest (blocks are slabs across it), the
             // shortest fastest.
@@ -490,19 +497,7 @@ mod tests {
             assert!(apart > 5, "pairs in cells two apart: {apart}");
             let by = |v: &[f64]| -> Vec<f64> { co.order.iter().map(|&k| v[k as usize]).collect() };
             let xs: Vec<V3> = co.order.iter().map(|&k| x[k as usize]).collect();
-            let sorted = co.pairs(&xs, &by(&r), &by(&reach));
-            assert!(
-                sorted.windows(2).all(|w| w[0] < w[1]),
-                "sorted, no duplicates"
-            );
-            let mut got: Vec<(u32, u32)> = sorted
-                .iter()
-                .map(|&(a, b)| {
-                    let (a, b) = (co.order[a as usize], co.order[b as usize]);
-                    (a.min(b), a.max(b))
-                })
-                .collect();
-            got.sort_unstable();
+            let got = in_input_order(&co, &co.pairs(&xs, &by(&r), &by(&reach)));
             assert_eq!(got, want, "n = {n}, stretch {stretch:?}");
         }
     }
