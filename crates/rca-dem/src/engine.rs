@@ -152,8 +152,9 @@ struct Cross {
 }
 
 /// Verlet lists: particle pairs (sorted by (i, j), i < j) and, per particle, the walls within
-/// reach, both valid until some particle has moved half the skin from `x_build`; indices are
-/// those of the current particle arrays (removals compact them, see [`Engine::remove`]).
+/// reach, both valid until some particle has moved farther than its reach from `x_build`;
+/// indices are those of the current particle arrays (removals compact them, see
+/// [`Engine::remove`]).
 #[derive(Clone, Debug, Default)]
 struct Lists {
     pairs: Vec<(u32, u32)>,
@@ -325,7 +326,7 @@ pub struct Engine {
     lists: Lists,
     /// Particles were added (or positions set from outside) since the last build.
     dirty: bool,
-    /// Some particle moved more than half the skin since the last build (set by the drift).
+    /// Some particle moved farther than its reach since the last build (set by the drift).
     moved: bool,
     /// The next step's first half was done with this one's forces.
     drifted: bool,
@@ -581,7 +582,7 @@ impl Lists {
 }
 
 /// A block's task: its pair sweeps, then, its particles being complete, their walls, gravity
-/// and kicks. Returns whether one of its particles drifted more than half the skin from its
+/// and kicks. Returns whether one of its particles drifted farther than its reach from its
 /// build position, and the task's wall-clock time, s.
 #[inline(always)]
 fn run_block(input: &BlockInput, task: Task) -> (bool, f64) {
