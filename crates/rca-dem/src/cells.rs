@@ -200,12 +200,16 @@ impl CellOrder {
     fn wide_pairs(&self, x: &[V3], radius: &[f64], reach: &[f64]) -> Vec<(u32, u32)> {
         let (grid, start) = (&self.grid, &self.start);
         let half_cell = 0.5 * grid.cs;
-        let is_wide: Vec<bool> = (0..x.len())
-            .map(|i| radius[i] + reach[i] > half_cell)
+        let wide: Vec<usize> = (0..x.len())
+            .filter(|&i| radius[i] + reach[i] > half_cell)
             .collect();
-        let wide: Vec<usize> = (0..x.len()).filter(|&i| is_wide[i]).collect();
         if wide.is_empty() {
+            // Most builds: no particle moving fast.
             return Vec::new();
+        }
+        let mut is_wide = vec![false; x.len()];
+        for &i in &wide {
+            is_wide[i] = true;
         }
         let far = (0..x.len())
             .map(|i| radius[i] + reach[i])

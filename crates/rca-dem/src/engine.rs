@@ -12,10 +12,11 @@
 //! bit for bit its negation). The particles are split into one block (a contiguous range,
 //! a slab across the bed's longest extent) per thread; a block sweeps, in pair order, first
 //! the pairs that reach it from earlier blocks (adding only to its own particle), then its
-//! own rows (adding to both particles when both are its own). A pair across two blocks is so computed twice, from the
-//! same inputs (the history of the receiving side is a copy taken before the sweep), and the
-//! order per particle is the pair order whatever the blocks: the same bits for any number
-//! of threads, with no atomics and no reduction whose order depends on scheduling.
+//! own rows (adding to both particles when both are its own). A pair across two blocks is so
+//! computed twice, from the same inputs (the history of the receiving side is a copy taken
+//! before the sweep), and the order per particle is the pair order whatever the blocks: the
+//! same bits for any number of threads, with no atomics and no reduction whose order depends
+//! on scheduling.
 
 use std::time::Instant;
 
@@ -908,9 +909,9 @@ impl Engine {
     /// particle already moving fast (a fed particle falling), the way it goes in
     /// [`REACH_STEPS`] steps at its speed and gravity's acceleration, at most [`REACH_CAP`]
     /// skins. Its pairs are then searched within `ri + rj + reach_i + reach_j` and its walls
-    /// within `ri + reach_i`: the few fast particles get more partners, and stop setting the
-    /// rebuilds (at 1/6 scale nearly every build was one of them crossing half the skin, with
-    /// the bed still).
+    /// within `ri + max(skin, reach_i)`: the few fast particles get more partners, and stop
+    /// setting the rebuilds (at 1/6 scale nearly every build was one of them crossing half the
+    /// skin, with the bed still).
     fn reach(&self, v: V3) -> f64 {
         let half = 0.5 * self.skin;
         let t = self.reach_steps * self.dt;
